@@ -1,0 +1,7 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(skiros2_gui)
+
+find_package(catkin REQUIRED)
+catkin_python_setup()
+
+catkin_package()

@@ -1,0 +1,6 @@
+string type
+string label
+string subject
+string predicate
+string object
+bool state

@@ -1,0 +1,3 @@
+string type
+string name
+Param[] params

@@ -1,0 +1,2 @@
+Relation relation
+bool value

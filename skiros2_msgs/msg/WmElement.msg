@@ -1,0 +1,5 @@
+string id
+string type
+string label
+Property[] properties
+Relation[] relations

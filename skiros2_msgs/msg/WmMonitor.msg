@@ -1,0 +1,11 @@
+string ADD=add
+string UPDATE=update
+string REMOVE=remove
+string RESET=reset
+string prev_snapshot_id
+string snapshot_id
+time stamp
+string author
+string action
+WmElement[] elements
+Relation[] relation

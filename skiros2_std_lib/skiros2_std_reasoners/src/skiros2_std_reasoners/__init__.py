@@ -1,0 +1,1 @@
+"""The SkiROS2 standard reasoners: the spatial reasoner (tf publishing and following, Allen interval relations)."""

@@ -1,0 +1,1 @@
+"""SkiROS2 task manager: PDDL domain and problem generation from the world model, planning with pyperplan."""
