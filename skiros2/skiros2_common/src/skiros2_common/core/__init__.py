@@ -1,0 +1,1 @@
+"""Plain-Python core of SkiROS2: parameters, elements, conditions, skill descriptions (no rospy)."""

@@ -1,0 +1,427 @@
+"""Skill descriptions (parameters and conditions) and the executable skill core (state, progress, hooks).
+
+A library defines a description by subclassing SkillDescription and overriding
+``createDescription`` (``addParam``, ``addPreCondition`` ...); an implementation subclasses
+PrimitiveBase or SkillBase and calls ``self.setDescription(MyDescription(), self.__class__.__name__)``.
+"""
+
+import copy
+import threading
+from enum import Enum
+
+import skiros2_common.core.conditions as cond
+import skiros2_common.tools.logger as log
+from skiros2_common.core.params import ParamHandler, ParamTypes
+from skiros2_common.core.world_element import SELF, Element
+from skiros2_common.tools.id_generator import IdGen
+from skiros2_common.tools.time_keeper import TimeKeeper
+
+State = Enum("State", "Success Failure Running Idle Uninitialized")
+"""Skill states; values 1-4 are SkillProgress.SUCCESS/FAILURE/RUNNING/IDLE."""
+
+ParamOptions = Enum("ParamOptions", "Consume Output Unspecify Lock RespectType")
+"""Options of Element params: each adds conditions (see SkillDescription.addParam)."""
+
+
+class SkillDescription:
+    """A skill's type, parameters and pre/hold/post conditions; no behaviour.
+
+    Subclass it and override ``createDescription``. The type is ``skiros:<ClassName>``.
+    """
+
+    def __init__(self):
+        self._type = "skiros:" + self.__class__.__name__
+        self._label = ""
+        self._params = ParamHandler()
+        self._pre_conditions = []
+        self._hold_conditions = []
+        self._post_conditions = []
+        self._param_options = {}
+        self._available_for_planning = True
+        self._wmi = None
+        self.createDescription()
+        self.generateDefParams()
+
+    # --- identity -------------------------------------------------------------------------------
+    @property
+    def type(self):
+        return self._type
+
+    @property
+    def label(self):
+        return self._label
+
+    @label.setter
+    def label(self, label):
+        self._label = label
+
+    @property
+    def params(self):
+        return self._params
+
+    @property
+    def wmi(self):
+        return self._wmi
+
+    @property
+    def available_for_planning(self):
+        return self._available_for_planning
+
+    def setAvailableForPlanning(self, available=True):
+        """Whether the task planner may use this skill."""
+        self._available_for_planning = available
+
+    # --- definition -----------------------------------------------------------------------------
+    def createDescription(self):
+        """Override: add the parameters and conditions."""
+
+    def addParam(self, key, value, param_type, options=None, description=""):
+        """Adds a parameter.
+
+        Args:
+            key: parameter name.
+            value: default value, list, type, or an Element template.
+            param_type: ParamTypes.Required, Optional or Inferred.
+            options: ParamOptions for Element params: Consume (post: the element is gone),
+                Unspecify (post: the param is unset), Lock (the element's skiros:StateProperty is Idle
+                before and after, Busy while running), RespectType (pre: the element's type is the
+                template's or a subclass).
+            description: free text.
+        """
+        if isinstance(options, str):
+            description = description or options
+            options = None
+        options = list(options or [])
+        self._params.addParam(key, value, param_type, description)
+        self._param_options[key] = options
+        if not isinstance(value, Element):
+            return
+        for option in options:
+            if option == ParamOptions.Consume:
+                self.addPostCondition(cond.ConditionGenerate("Consume" + key, key, False))
+            elif option == ParamOptions.Unspecify:
+                self.addPostCondition(cond.ConditionIsSpecified("Unset" + key, key, False))
+            elif option == ParamOptions.Lock:
+                self.addPreCondition(self.getPropCond(key + "Idle", "skiros:StateProperty", key, "=", "Idle", True))
+                self.addHoldCondition(self.getPropCond(key + "Busy", "skiros:StateProperty", key, "=", "Idle", False))
+                self.addPostCondition(self.getPropCond(key + "Idle", "skiros:StateProperty", key, "=", "Idle", True))
+            elif option == ParamOptions.RespectType:
+                self.addPreCondition(cond.ConditionOnType(key + "OfType", key, value.type))
+
+    def paramOptions(self, key):
+        """The ParamOptions given to ``key``."""
+        return self._param_options.get(key, [])
+
+    def addPreCondition(self, condition):
+        self._pre_conditions.append(condition)
+
+    def addHoldCondition(self, condition):
+        self._hold_conditions.append(condition)
+
+    def addPostCondition(self, condition):
+        self._post_conditions.append(condition)
+
+    # --- condition factories (argument order as in the original) ---------------------------------
+    def getRelationCond(self, clabel, olabel, subj, obj, desired_state):
+        return cond.ConditionRelation(clabel, olabel, subj, obj, desired_state)
+
+    def getAbstractRelationCond(self, clabel, olabel, subj, obj, desired_state):
+        return cond.AbstractConditionRelation(clabel, olabel, subj, obj, desired_state)
+
+    def getPropCond(self, clabel, olabel, subj, operator, value, desired_state):
+        return cond.ConditionProperty(clabel, olabel, subj, operator, value, desired_state)
+
+    def getHasPropCond(self, clabel, olabel, subj, desired_state):
+        return cond.ConditionHasProperty(clabel, olabel, subj, desired_state)
+
+    def getIsSpecifiedCond(self, clabel, subj, desired_state):
+        return cond.ConditionIsSpecified(clabel, subj, desired_state)
+
+    def getGenerateCond(self, clabel, subj, desired_state):
+        return cond.ConditionGenerate(clabel, subj, desired_state)
+
+    def getOnTypeCond(self, clabel, subj, value):
+        return cond.ConditionOnType(clabel, subj, value)
+
+    def getOrCond(self, desired_state):
+        return cond.ConditionOr(desired_state)
+
+    def generateDefParams(self):
+        """Adds the implicit ``Robot`` param (an inferred sumo:Agent) unless there is one."""
+        if not self._params.hasParam("Robot"):
+            self._params.addParam("Robot", Element("sumo:Agent"), ParamTypes.Inferred)
+
+    def generateDefConditions(self):
+        """Adds, for every Optional Element param, the post condition that it is set."""
+        for key, param in self._params.getParamMapFiltered(ParamTypes.Optional).items():
+            if not param.dataTypeIs(Element):
+                continue
+            c = cond.ConditionGenerate("Has" + key, key, True)
+            if not any(c.isEqual(o) or c.hasConflict(o) for o in self._post_conditions):
+                self.addPostCondition(c)
+
+    # --- access ---------------------------------------------------------------------------------
+    def getDescription(self):
+        """(type, params, pre, hold, post)."""
+        return self._type, self._params, self._pre_conditions, self._hold_conditions, self._post_conditions
+
+    def getModifiedParams(self):
+        """The params whose values differ from their defaults."""
+        return {k: p for k, p in self._params.items() if not p.hasDefaultValues()}
+
+    def getOutputParams(self):
+        """The Optional params (those a skill may fill)."""
+        return self._params.getParamMapFiltered(ParamTypes.Optional)
+
+    def printConditions(self):
+        lines = []
+        for name, conds in (("Pre", self._pre_conditions), ("Hold", self._hold_conditions),
+                            ("Post", self._post_conditions)):
+            lines += [f"{name}: {c.getDescription()}" for c in conds]
+        return "\n".join(lines)
+
+    def printInfo(self, verbose=False):
+        text = f"{self._type}:{self._label}"
+        if verbose:
+            text += "\n" + self._params.printState() + "\n" + self.printConditions()
+        return text
+
+    def toElement(self):
+        """The skill as a world element, with its Element params and its conditions as local relations."""
+        e = Element(self._type, self._label)
+        e.setProperty("skiros:AvailableForPlanning", self._available_for_planning)
+        for param in self._params.values():
+            if param.dataTypeIs(Element):
+                e.addRelation(SELF, "skiros:hasParam", param.toElement())
+        for pred, conds in (("skiros:hasPreCondition", self._pre_conditions),
+                            ("skiros:hasHoldCondition", self._hold_conditions),
+                            ("skiros:hasPostCondition", self._post_conditions)):
+            for c in conds:
+                e.addRelation(SELF, pred, c.toElement())
+        return e
+
+    def __repr__(self):
+        return self.printInfo()
+
+
+class SkillCore(SkillDescription):
+    """State, progress and life cycle shared by primitives and compound skills.
+
+    Return helpers for ``execute``: ``step``, ``success``, ``fail``; for ``onStart``: ``startError``.
+    """
+
+    gen_id = IdGen()
+
+    def __init__(self):
+        self._id = SkillCore.gen_id.getId()
+        self._type = ""
+        self._label = ""
+        self._params = ParamHandler()
+        self._pre_conditions = []
+        self._hold_conditions = []
+        self._post_conditions = []
+        self._param_options = {}
+        self._available_for_planning = True
+        self._description = None
+        self._wmi = None
+        self._instanciator = None
+        self._state = State.Uninitialized
+        self._state_change = threading.Condition()
+        self._progress_code = 0
+        self._progress_msg = ""
+        self._time_keeper = TimeKeeper()
+        self._tick_keeper = TimeKeeper()
+        self._expand_on_start = False
+
+    # --- identity and progress ------------------------------------------------------------------
+    @property
+    def id(self):
+        return self._id
+
+    @property
+    def description(self):
+        return self._description
+
+    @property
+    def state(self):
+        return self._state
+
+    @property
+    def progress_code(self):
+        return self._progress_code
+
+    @property
+    def progress_msg(self):
+        return self._progress_msg
+
+    @property
+    def progress_time(self):
+        """Seconds since the skill started."""
+        return self._time_keeper.time_from_start()
+
+    @property
+    def progress_period(self):
+        """Mean duration of the last (up to 10) ticks, in seconds."""
+        return self._tick_keeper.get_avg_time(10)
+
+    @property
+    def expand_on_start(self):
+        return self._expand_on_start
+
+    def _setState(self, state):
+        with self._state_change:
+            self._state = state
+            self._state_change.notify_all()
+
+    def _setProgress(self, msg, code=None):
+        if code is None:
+            code = self._progress_code + 1
+        self._progress_code = code
+        self._progress_msg = str(msg)
+
+    def hasState(self, state):
+        return self._state == state
+
+    def getState(self):
+        return self._state
+
+    def waitState(self, state, isset=True, timeout=None):
+        """Blocks until the state is (or, isset False, is no longer) ``state``; False on timeout."""
+        with self._state_change:
+            return self._state_change.wait_for(lambda: (self._state == state) == isset, timeout)
+
+    # --- description ------------------------------------------------------------------------------
+    def setDescription(self, description, label=""):
+        """Takes type, params and conditions from a SkillDescription instance."""
+        self._description = description
+        self._type = description.type
+        self._label = label or description.label
+        self._params = ParamHandler(description.params.getCopy())
+        self._pre_conditions = copy.deepcopy(description._pre_conditions)
+        self._hold_conditions = copy.deepcopy(description._hold_conditions)
+        self._post_conditions = copy.deepcopy(description._post_conditions)
+        self._param_options = dict(description._param_options)
+        self._available_for_planning = description._available_for_planning
+
+    def modifyDescription(self, skill):
+        """Override: add params or conditions to the tree node ``skill`` that runs this implementation."""
+
+    def specifyParam(self, key, values):
+        self._params.specify(key, values)
+
+    def specifyParamDefault(self, key, values):
+        self._params.specifyDefault(key, values)
+
+    def specifyParams(self, params, keep_default=True):
+        self._params.specifyParams(params, keep_default)
+
+    def specifyParamsDefault(self, params):
+        self._params.specifyParamsDefault(params)
+
+    # --- return helpers -------------------------------------------------------------------------
+    def step(self, msg=""):
+        """Still running; progress code +1."""
+        assert isinstance(msg, str), "step: the message must be a str"
+        self._setProgress(msg)
+        return State.Running
+
+    def success(self, msg=""):
+        """Done with success; progress code +1."""
+        assert isinstance(msg, str), "success: the message must be a str"
+        self._setProgress(msg)
+        return State.Success
+
+    def fail(self, msg, code):
+        """Done with failure; the progress code is made negative."""
+        assert isinstance(msg, str), "fail: the message must be a str"
+        assert isinstance(code, int), "fail: the code must be an int"
+        self._setProgress(msg, -abs(code) if code else -1)
+        return State.Failure
+
+    def startError(self, msg, code):
+        """For ``onStart``: records the failure and returns False."""
+        self.fail(msg, code)
+        return False
+
+    # --- life cycle -----------------------------------------------------------------------------
+    def reset(self):
+        """Back to Idle with default params and progress."""
+        self.onReset()
+        self._params.setDefault()
+        self._time_keeper.reset()
+        self._tick_keeper.reset()
+        self._setProgress("", 0)
+        self._setState(State.Idle)
+
+    def start(self, params=None):
+        """Runs ``onStart``: Running on True, Failure on False."""
+        if params is not None:
+            self.specifyParams(params, False)
+        self._time_keeper.reset()
+        self._tick_keeper.reset()
+        if self.onStart() is False:
+            self._setState(State.Failure)
+        else:
+            self._setState(State.Running)
+            self._setProgress("Start", 0)
+        return self._state
+
+    def preempt(self):
+        """Stops a running skill: ``onPreempt`` gives the state, then ``onEnd``."""
+        if self._state == State.Running:
+            state = self.onPreempt()
+            if self.onEnd() is False:
+                state = State.Failure
+            self._setState(state)
+        return self._state
+
+    def end(self):
+        """Calls ``onEnd``; False turns the state into Failure."""
+        if self.onEnd() is False:
+            self._setState(State.Failure)
+        return self._state
+
+    def _check(self, conditions, code, verbose):
+        failed_keys, messages = [], []
+        for c in conditions:
+            if not c.evaluate(self._params, self._wmi):
+                messages.append(f"{c.getDescription()} Check failed.")
+                failed_keys += c.getKeys()
+                if verbose:
+                    log.error(self._label or self._type, f"{c.getDescription()} Check failed.")
+        if messages:
+            self._setProgress(" ".join(messages), code)
+        return failed_keys
+
+    def checkPreCond(self, verbose=False):
+        """Keys of the params in failing pre conditions (progress code -1 on failure)."""
+        return self._check(self._pre_conditions, -1, verbose)
+
+    def checkHoldCond(self, verbose=False):
+        """Keys of the params in failing hold conditions (progress code -2 on failure)."""
+        return self._check(self._hold_conditions, -2, verbose)
+
+    def checkPostCond(self, verbose=False):
+        """Keys of the params in failing post conditions (progress code -3 on failure)."""
+        return self._check(self._post_conditions, -3, verbose)
+
+    # --- hooks ----------------------------------------------------------------------------------
+    def onReset(self):
+        """Override: called by reset."""
+
+    def onStart(self):
+        """Override: called at start; return False (or startError(...)) to fail."""
+        return True
+
+    def execute(self):
+        """Override: one tick of work; return step/success/fail(...)."""
+        return self.success()
+
+    def onPreempt(self):
+        """Override: stop the work; the returned state is the skill's."""
+        self._setProgress("Preempted", -1)
+        return State.Failure
+
+    def onEnd(self):
+        """Override: called after the last execute and after preemption; False fails the skill."""
+        return True

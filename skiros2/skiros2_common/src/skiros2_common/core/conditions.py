@@ -1,0 +1,438 @@
+"""Skill conditions: tests on parameter values and the world model (pre, hold and post conditions).
+
+Every condition refers to skill parameters by key. ``evaluate(params, wmi)`` tests it,
+``setDesiredState(params)`` writes it as a constraint into abstract Element params (used to
+ground inferred parameters), ``setTrue``/``revert`` apply it for simulation, ``toElement`` exports
+it to the world model. ``getDescription()`` reads ``[label] subject-predicate-object (desired)``.
+"""
+
+import operator as _op
+
+import skiros2_common.tools.logger as log
+from skiros2_common.core.params import ParamTypes
+from skiros2_common.core.world_element import SELF, Element
+
+_OPERATORS = {"=": _op.eq, "==": _op.eq, "!=": _op.ne, ">": _op.gt, "<": _op.lt, ">=": _op.ge, "<=": _op.le}
+
+
+def _is_concrete(element):
+    return element is not None and element.getIdNumber() >= 0
+
+
+class ConditionBase:
+    """Common state of conditions: a label, an ontology predicate/property and a desired state."""
+
+    def __init__(self, clabel, olabel, desired_state):
+        self._label = clabel
+        self._owl_label = olabel
+        self._desired_state = desired_state
+        self._description = ""
+
+    @property
+    def label(self):
+        return self._label
+
+    @property
+    def owl_label(self):
+        return self._owl_label
+
+    @property
+    def desired_state(self):
+        return self._desired_state
+
+    @property
+    def description(self):
+        return self.getDescription()
+
+    def _param_value(self, ph, key):
+        param = ph[key]
+        return param.value if param is not None else None
+
+    def _describe(self, *ends):
+        return "[{}] {} ({})".format(self._label, "-".join(str(e) for e in ends), self._desired_state)
+
+    def getDescription(self):
+        """``[label] subject-predicate-object (desired state)``, with the last evaluated values."""
+        return self._description or self._describe(*self._ends())
+
+    def _ends(self):
+        return [self._owl_label]
+
+    def getKeys(self):
+        """The parameter keys the condition reads."""
+        return []
+
+    def remap(self, old, new):
+        """Renames a parameter key."""
+
+    def isEqual(self, other):
+        return type(self) is type(other) and self._same_target(other) and self._desired_state == other._desired_state
+
+    def hasConflict(self, other):
+        return type(self) is type(other) and self._same_target(other) and self._desired_state != other._desired_state
+
+    def _same_target(self, other):
+        return self.getKeys() == other.getKeys() and self._owl_label == other._owl_label
+
+    def evaluate(self, ph, wmi):
+        raise NotImplementedError
+
+    def setTrue(self, ph, wmi):
+        """Makes the condition true (simulation only)."""
+
+    def revert(self, ph, wmi):
+        """Undoes ``setTrue``."""
+
+    def setDesiredState(self, ph):
+        """Writes the condition as a constraint into the abstract Element params of ``ph``."""
+
+    def _element(self, props):
+        e = Element("skiros:" + self.__class__.__name__, self._label)
+        for key, value in props.items():
+            e.setProperty(key, value)
+        return e
+
+    def toElement(self):
+        """The condition as a world element (used to register skills)."""
+        return self._element({"skiros:desiredState": self._desired_state})
+
+    def __repr__(self):
+        return self.getDescription()
+
+
+class _OnSubject(ConditionBase):
+    """A condition on one parameter (the subject)."""
+
+    def __init__(self, clabel, olabel, subj, desired_state):
+        super().__init__(clabel, olabel, desired_state)
+        self._subject_key = subj
+
+    @property
+    def subject_key(self):
+        return self._subject_key
+
+    def getKeys(self):
+        return [self._subject_key]
+
+    def remap(self, old, new):
+        if self._subject_key == old:
+            self._subject_key = new
+
+    def _ends(self):
+        return [self._subject_key, self._owl_label]
+
+    def toElement(self):
+        return self._element({"skiros:hasSubject": self._subject_key, "skiros:appliedOnType": self._owl_label,
+                              "skiros:desiredState": self._desired_state})
+
+
+class ConditionRelation(_OnSubject):
+    """A relation ``subject predicate object`` between two Element params holds (or not)."""
+
+    abstract = False
+
+    def __init__(self, clabel, olabel, subj, obj, desired_state):
+        super().__init__(clabel, olabel, subj, desired_state)
+        self._object_key = obj
+
+    @property
+    def object_key(self):
+        return self._object_key
+
+    def getKeys(self):
+        return [self._subject_key, self._object_key]
+
+    def remap(self, old, new):
+        super().remap(old, new)
+        if self._object_key == old:
+            self._object_key = new
+
+    def _ends(self):
+        return [self._subject_key, self._owl_label, self._object_key]
+
+    def evaluate(self, ph, wmi):
+        subj = self._param_value(ph, self._subject_key)
+        obj = self._param_value(ph, self._object_key)
+        if subj is None or obj is None:
+            self._description = self._describe(self._subject_key, self._owl_label, self._object_key) + " missing param"
+            return False
+        self._description = self._describe(subj.id or subj.type, self._owl_label, obj.id or obj.type)
+        if _is_concrete(subj) and _is_concrete(obj):
+            return bool(wmi.get_relations(subj.id, self._owl_label, obj.id)) == self._desired_state
+        return self._exists_in_model(subj, obj, wmi) == self._desired_state
+
+    def _exists_in_model(self, subj, obj, wmi):
+        """For abstract ends: does any individual of the ends' types satisfy the relation?"""
+        where = []
+        s = subj.id if _is_concrete(subj) else "?s"
+        o = obj.id if _is_concrete(obj) else "?o"
+        if not _is_concrete(subj):
+            where.append(f"?s rdf:type/rdfs:subClassOf* {subj.type} .")
+        if not _is_concrete(obj):
+            where.append(f"?o rdf:type/rdfs:subClassOf* {obj.type} .")
+        query = "SELECT * WHERE {{ {} {} {} . {} }} LIMIT 1".format(s, self._owl_label, o, " ".join(where))
+        return bool(wmi.query_ontology(query))
+
+    def setDesiredState(self, ph):
+        subj = self._param_value(ph, self._subject_key)
+        obj = self._param_value(ph, self._object_key)
+        if subj is not None and subj.getIdNumber() < 0:
+            subj.addRelation(SELF, self._owl_label, self._object_key, self._desired_state, self.abstract)
+        elif obj is not None and obj.getIdNumber() < 0:
+            obj.addRelation(self._subject_key, self._owl_label, SELF, self._desired_state, self.abstract)
+
+    def setTrue(self, ph, wmi):
+        self._set_relation(ph, wmi, self._desired_state)
+
+    def revert(self, ph, wmi):
+        self._set_relation(ph, wmi, not self._desired_state)
+
+    def _set_relation(self, ph, wmi, value):
+        subj = self._param_value(ph, self._subject_key)
+        obj = self._param_value(ph, self._object_key)
+        if _is_concrete(subj) and _is_concrete(obj):
+            wmi.set_relation(subj.id, self._owl_label, obj.id, value)
+
+    def toElement(self):
+        return self._element({"skiros:hasSubject": self._subject_key, "skiros:hasObject": self._object_key,
+                              "skiros:appliedOnType": self._owl_label, "skiros:desiredState": self._desired_state})
+
+
+class AbstractConditionRelation(ConditionRelation):
+    """The ontology allows the relation between the params' types (a class restriction exists)."""
+
+    abstract = True
+
+    def evaluate(self, ph, wmi):
+        subj = self._param_value(ph, self._subject_key)
+        obj = self._param_value(ph, self._object_key)
+        if subj is None or obj is None:
+            self._description = self._describe(self._subject_key, self._owl_label, self._object_key) + " missing param"
+            return False
+        self._description = self._describe(subj.type, self._owl_label, obj.type)
+        query = (f"SELECT ?xt WHERE {{ ?xt rdfs:subClassOf [ owl:onProperty {self._owl_label} ; ?q ?yt ] . "
+                 f"{{ {subj.type} rdfs:subClassOf* ?xt }} UNION {{ ?xt rdfs:subClassOf* {subj.type} }} "
+                 f"{{ {obj.type} rdfs:subClassOf* ?yt }} UNION {{ ?yt rdfs:subClassOf* {obj.type} }} }} LIMIT 1")
+        return bool(wmi.query_ontology(query)) == self._desired_state
+
+    def setDesiredState(self, ph):
+        subj = self._param_value(ph, self._subject_key)
+        obj = self._param_value(ph, self._object_key)
+        if subj is not None and subj.getIdNumber() < 0:
+            subj.addRelation(SELF, self._owl_label, self._object_key, self._desired_state, True)
+        if obj is not None and obj.getIdNumber() < 0:
+            obj.addRelation(self._subject_key, self._owl_label, SELF, self._desired_state, True)
+
+
+class ConditionProperty(_OnSubject):
+    """A property of an Element param compares to a value: ``=`` (the value is among the
+    property's values), ``!=``, ``>``, ``<``, ``>=``, ``<=`` (on the first value)."""
+
+    def __init__(self, clabel, olabel, subj, operator, value, desired_state):
+        super().__init__(clabel, olabel, subj, desired_state)
+        if operator not in _OPERATORS:
+            raise ValueError(f"Condition {clabel}: unknown operator '{operator}' (use one of {list(_OPERATORS)})")
+        self._operator = operator
+        self._value = value
+
+    @property
+    def operator(self):
+        return self._operator
+
+    @property
+    def value(self):
+        return self._value
+
+    def _same_target(self, other):
+        return super()._same_target(other) and self._operator == other._operator and self._value == other._value
+
+    def _ends(self):
+        return [self._subject_key, self._owl_label, f"{self._operator}{self._value}"]
+
+    def evaluate(self, ph, wmi):
+        subj = self._param_value(ph, self._subject_key)
+        if subj is None:
+            self._description = self._describe(*self._ends()) + " missing param"
+            return False
+        self._description = self._describe(subj.id or subj.type, self._owl_label, f"{self._operator}{self._value}")
+        if self._operator in ("=", "=="):
+            return subj.hasProperty(self._owl_label, self._value) == self._desired_state
+        if not subj.hasProperty(self._owl_label, not_none=True):
+            return False
+        try:
+            result = _OPERATORS[self._operator](subj.getProperty(self._owl_label).value, self._value)
+        except TypeError as e:
+            log.error(self._label, f"cannot compare {self._owl_label}: {e}")
+            return False
+        return result == self._desired_state
+
+    def setDesiredState(self, ph):
+        subj = self._param_value(ph, self._subject_key)
+        if subj is None or subj.getIdNumber() >= 0 or self._operator not in ("=", "=="):
+            return
+        if self._desired_state:
+            subj.appendProperty(self._owl_label, self._value)
+        elif subj.hasProperty(self._owl_label, self._value):
+            subj.getProperty(self._owl_label).removeValue(self._value)
+
+    def setTrue(self, ph, wmi):
+        subj = self._param_value(ph, self._subject_key)
+        if subj is None:
+            return
+        if self._desired_state:
+            subj.setProperty(self._owl_label, self._value)
+        elif subj.hasProperty(self._owl_label, self._value):
+            subj.getProperty(self._owl_label).removeValue(self._value)
+        if _is_concrete(subj):
+            wmi.update_element_properties(subj)
+
+    def toElement(self):
+        return self._element({"skiros:hasSubject": self._subject_key, "skiros:appliedOnType": self._owl_label,
+                              "skiros:operator": self._operator, "skiros:desiredValue": self._value,
+                              "skiros:desiredState": self._desired_state})
+
+
+class ConditionHasProperty(_OnSubject):
+    """An Element param has a property with a value (or not)."""
+
+    def evaluate(self, ph, wmi):
+        param = ph[self._subject_key]
+        subj = param.value if param is not None else None
+        if subj is None:
+            self._description = self._describe(*self._ends()) + " missing param"
+            return False
+        self._description = self._describe(subj.id or subj.type, self._owl_label)
+        if subj.getIdNumber() < 0:
+            return param.paramType == ParamTypes.Optional
+        return subj.hasProperty(self._owl_label, not_none=True) == self._desired_state
+
+    def setDesiredState(self, ph):
+        subj = self._param_value(ph, self._subject_key)
+        if subj is None or subj.getIdNumber() >= 0:
+            return
+        if self._desired_state:
+            if not subj.hasProperty(self._owl_label):
+                subj.setProperty(self._owl_label, "")
+        else:
+            subj.removeProperty(self._owl_label)
+
+
+class ConditionIsSpecified(_OnSubject):
+    """A param holds an element that is in the world model (or not)."""
+
+    def __init__(self, clabel, subj, desired_state):
+        super().__init__(clabel, "", subj, desired_state)
+
+    def _ends(self):
+        return [self._subject_key, "specified"]
+
+    def evaluate(self, ph, wmi):
+        subj = self._param_value(ph, self._subject_key)
+        specified = isinstance(subj, Element) and subj.getIdNumber() >= 0 or \
+            (subj is not None and not isinstance(subj, Element))
+        self._description = self._describe(self._subject_key, "specified")
+        return specified == self._desired_state
+
+    def toElement(self):
+        return self._element({"skiros:hasSubject": self._subject_key, "skiros:desiredState": self._desired_state})
+
+
+class ConditionGenerate(ConditionIsSpecified):
+    """Like ConditionIsSpecified; as a post condition, the skill generates (or consumes) the element."""
+
+    def setTrue(self, ph, wmi):
+        param = ph[self._subject_key]
+        if param is None or not param.dataTypeIs(Element):
+            return
+        if self._desired_state and param.value is not None and param.value.getIdNumber() < 0:
+            param.setValue(wmi.add_element(param.value))
+        elif not self._desired_state and _is_concrete(param.value):
+            wmi.remove_element(param.value)
+
+
+class ConditionOnType(_OnSubject):
+    """The type of an Element param is ``value`` or a subclass of it."""
+
+    def __init__(self, clabel, subj, value):
+        super().__init__(clabel, "rdf:type", subj, True)
+        self._value = value
+
+    @property
+    def value(self):
+        return self._value
+
+    def _same_target(self, other):
+        return super()._same_target(other) and self._value == other._value
+
+    def _ends(self):
+        return [self._subject_key, "type", self._value]
+
+    def evaluate(self, ph, wmi):
+        subj = self._param_value(ph, self._subject_key)
+        if subj is None:
+            self._description = self._describe(*self._ends()) + " missing param"
+            return False
+        self._description = self._describe(subj.id or subj.type, "type", self._value)
+        return subj.type == self._value or subj.type in wmi.get_sub_classes(self._value)
+
+    def setDesiredState(self, ph):
+        subj = self._param_value(ph, self._subject_key)
+        if subj is not None and subj.getIdNumber() < 0:
+            subj.type = self._value
+
+    def toElement(self):
+        return self._element({"skiros:hasSubject": self._subject_key, "skiros:desiredValue": self._value})
+
+
+class ConditionOr(ConditionBase):
+    """True when any of its child conditions is (with desired state False: when none is)."""
+
+    def __init__(self, desired_state=True):
+        super().__init__("Or", "", desired_state)
+        self._children = []
+
+    @property
+    def children(self):
+        return self._children
+
+    def addCondition(self, condition):
+        self._children.append(condition)
+        return self
+
+    def getKeys(self):
+        keys = []
+        for c in self._children:
+            keys += [k for k in c.getKeys() if k not in keys]
+        return keys
+
+    def remap(self, old, new):
+        for c in self._children:
+            c.remap(old, new)
+
+    def _same_target(self, other):
+        return len(self._children) == len(other._children) and all(
+            a.isEqual(b) for a, b in zip(self._children, other._children, strict=True))
+
+    def getDescription(self):
+        return "[Or] ({}) ({})".format(" OR ".join(c.getDescription() for c in self._children), self._desired_state)
+
+    def evaluate(self, ph, wmi):
+        return any(c.evaluate(ph, wmi) for c in self._children) == self._desired_state
+
+    def setDesiredState(self, ph):
+        for c in self._children:
+            c.setDesiredState(ph)
+
+    def setTrue(self, ph, wmi):
+        if self._children:
+            self._children[0].setTrue(ph, wmi)
+
+    def revert(self, ph, wmi):
+        if self._children:
+            self._children[0].revert(ph, wmi)
+
+    def toElement(self):
+        e = super().toElement()
+        for c in self._children:
+            e.addRelation(SELF, "skiros:hasCondition", c.toElement())
+        return e

@@ -1,0 +1,296 @@
+"""Skill parameters (Param), their kinds (ParamTypes) and the key-to-parameter map (ParamHandler).
+
+The ParamHandler's ``merge`` and ``specifyParams`` are the blackboard rules of the skill engine:
+see the package README for how values flow between skills.
+"""
+
+import copy
+from datetime import datetime
+from enum import Enum
+
+import skiros2_common.tools.logger as log
+from skiros2_common.core.property import Property
+from skiros2_common.core.world_element import Element
+
+ParamTypes = Enum("ParamTypes", "Required Optional Inferred")
+"""Required: must be given; Optional: may stay empty, never grounded; Inferred: grounded from the world model."""
+
+
+def _as_param_type(param_type):
+    if isinstance(param_type, ParamTypes):
+        return param_type
+    if isinstance(param_type, int) and 0 <= param_type <= 2:
+        return ParamTypes(param_type + 1)
+    raise ValueError(f"unknown parameter type {param_type!r} (use ParamTypes.Required/Optional/Inferred or 0..2)")
+
+
+class Param(Property):
+    """A skill parameter: a Property with a description, a kind (ParamTypes) and a default.
+
+    Args:
+        key: the parameter name.
+        description: free text shown to users.
+        value: default value, list of values, or a type (see Property).
+        param_type: a ParamTypes member, or its serialized int 0..2.
+
+    A deep copy of a Param is shallow by design, as in the original: copies share the value list
+    and the Element objects in it (in-place changes are seen by every holder), while
+    ``setValues``/``setDefault`` give the copy a fresh list.
+    """
+
+    def __init__(self, key, description, value, param_type):
+        super().__init__(key, value)
+        self._description = description
+        self._param_type = _as_param_type(param_type)
+        self._default = copy.deepcopy(self._values)
+
+    def __deepcopy__(self, memo):
+        return copy.copy(self)
+
+    @property
+    def description(self):
+        return self._description
+
+    @description.setter
+    def description(self, text):
+        self._description = text
+
+    @property
+    def paramType(self):
+        return self._param_type
+
+    @paramType.setter
+    def paramType(self, param_type):
+        self._param_type = _as_param_type(param_type)
+
+    def paramTypeIs(self, param_type):
+        return self._param_type == param_type
+
+    @property
+    def default(self):
+        """The first default value, or None."""
+        return self._default[0] if self._default else None
+
+    @property
+    def defaults(self):
+        return self._default
+
+    def getDefaultValue(self, index=0):
+        try:
+            return self._default[index]
+        except IndexError:
+            return None
+
+    def getDefaultValues(self):
+        return self._default
+
+    def hasSpecifiedDefault(self):
+        """True if the parameter was given a default value (not only a type)."""
+        return len(self._default) > 0
+
+    def hasDefaultValues(self):
+        """True if the current values are the default ones."""
+        return self._values == self._default
+
+    def makeDefault(self, values):
+        """Sets the values and makes them the default."""
+        self.setValues(values)
+        self._default = copy.deepcopy(self._values)
+
+    def setDefault(self):
+        """Resets the values to (a copy of) the default."""
+        self._values = copy.deepcopy(self._default)
+        self._touch()
+
+    def hasChanges(self, since, tolerance_us=1):
+        """True if a setter ran after ``since`` (a datetime or a time.time() float)."""
+        if isinstance(since, datetime):
+            since = since.timestamp()
+        return self.last_update > since + tolerance_us * 1e-6
+
+    def toElement(self):
+        """The parameter as a ``skiros:Parameter`` world element (used to register skills)."""
+        e = Element("skiros:Parameter", self._key)
+        e.setProperty("rdfs:comment", self._description)
+        e.setProperty("skiros:ParameterType", self._param_type.value - 1)
+        if self.dataTypeIs(Element):
+            template = self.getDefaultValue() or self.getValue()
+            e.setProperty("skiros:DataType", template.type if template is not None else "sumo:Object")
+            for v in self._values:
+                if v.id:
+                    e.addRelation("-1", "skiros:hasValue", v.id)
+        else:
+            e.setProperty("skiros:DataType", self._data_type.__name__)
+            if self._default:
+                e.setProperty("skiros:Default", list(self._default))
+            if self._values:
+                e.setProperty("skiros:Value", list(self._values))
+        return e
+
+class ParamHandler:
+    """An ordered map from parameter key to Param, with the blackboard update rules.
+
+    A missing key logs an error and returns None (the original's behaviour, relied on by libraries).
+    """
+
+    def __init__(self, params=None):
+        if isinstance(params, ParamHandler):
+            params = params._params
+        self._params = dict(params) if params else {}
+
+    # --- map access -----------------------------------------------------------------------------
+    def __getitem__(self, key):
+        try:
+            return self._params[key]
+        except KeyError:
+            log.error("ParamHandler", f"Param '{key}' is not in the map. Known: {list(self._params)}")
+            return None
+
+    def __setitem__(self, key, param):
+        self._params[key] = param
+
+    def __contains__(self, key):
+        return key in self._params
+
+    def __iter__(self):
+        return iter(self._params)
+
+    def __len__(self):
+        return len(self._params)
+
+    def keys(self):
+        return self._params.keys()
+
+    def values(self):
+        return self._params.values()
+
+    def items(self):
+        return self._params.items()
+
+    def reset(self, params):
+        """Replaces the content with a copy of ``params`` (a dict or ParamHandler)."""
+        if isinstance(params, ParamHandler):
+            params = params._params
+        self._params = copy.deepcopy(params)
+
+    def getCopy(self):
+        """A dict copy (Params copied shallowly, see Param)."""
+        return copy.deepcopy(self._params)
+
+    def getParamMap(self):
+        return self._params
+
+    def getParamMapFiltered(self, param_type):
+        """The params of one kind, or of a list of kinds."""
+        kinds = param_type if isinstance(param_type, (list, tuple, set)) else [param_type]
+        return {k: p for k, p in self._params.items() if p.paramType in kinds}
+
+    def getElementParams(self):
+        """The params whose values are world elements."""
+        return {k: p for k, p in self._params.items() if p.dataTypeIs(Element)}
+
+    def addParam(self, key, value, param_type, description=""):
+        self._params[key] = Param(key, description, value, param_type)
+        return self._params[key]
+
+    def hasParam(self, key):
+        return key in self._params
+
+    def getParam(self, key):
+        return self[key]
+
+    def removeParam(self, key):
+        self._params.pop(key, None)
+
+    # --- values ---------------------------------------------------------------------------------
+    def specify(self, key, values):
+        """Sets the values of ``key`` (logged error if the key is unknown)."""
+        param = self[key]
+        if param is not None:
+            param.setValues(values)
+
+    def specifyDefault(self, key, values):
+        """Sets the values of ``key`` and makes them its default."""
+        param = self[key]
+        if param is not None:
+            param.makeDefault(values)
+
+    def isSpecified(self, key):
+        return key in self._params and self._params[key].isSpecified()
+
+    def getParamValue(self, key):
+        param = self[key]
+        return param.value if param is not None else None
+
+    def getParamValues(self, key):
+        param = self[key]
+        return param.values if param is not None else None
+
+    def setDefault(self, key=None):
+        """Resets one key, a list of keys, or (None) every param to its default."""
+        keys = self._params.keys() if key is None else [key] if isinstance(key, str) else key
+        for k in list(keys):
+            param = self[k]
+            if param is not None:
+                param.setDefault()
+
+    def remap(self, old, new):
+        """Renames param ``old`` to ``new`` (keeps order)."""
+        if old not in self._params or old == new:
+            return
+        self._params = {(new if k == old else k): p for k, p in self._params.items()}
+        self._params[new].key = new
+
+    # --- blackboard rules -----------------------------------------------------------------------
+    def merge(self, other):
+        """Writes ``other``'s params into this map: the blackboard update rule.
+
+        A key both have: unspecified in ``other`` removes it here, else its values are copied.
+        A key only ``other`` has is added when specified.
+        """
+        other = other._params if isinstance(other, ParamHandler) else other
+        for key, param in other.items():
+            mine = self._params.get(key)
+            if mine is not None:
+                if param.isSpecified():
+                    if mine.dataTypeIs(param.dataType()):
+                        mine.setValues(param.values)
+                    else:
+                        self._params[key] = copy.deepcopy(param)
+                else:
+                    del self._params[key]
+            elif param.isSpecified():
+                self._params[key] = copy.deepcopy(param)
+        return self
+
+    def specifyParams(self, other, keep_default=False):
+        """Copies the values of the keys both maps have from ``other``.
+
+        With ``keep_default``, a param with a specified default keeps its values, except an Element
+        param whose default is abstract (no id) or holds the same elements.
+        """
+        other = other._params if isinstance(other, ParamHandler) else other
+        for key, param in other.items():
+            mine = self._params.get(key)
+            if mine is None:
+                continue
+            if keep_default and mine.hasSpecifiedDefault():
+                if not mine.dataTypeIs(Element):
+                    continue
+                default_ids = {e.getIdNumber() for e in mine.defaults}
+                if mine.default.getIdNumber() >= 0 and default_ids != {e.getIdNumber() for e in param.values}:
+                    continue
+            mine.setValues(param.values)
+
+    def specifyParamsDefault(self, other):
+        """Makes ``other``'s values the defaults of the keys both maps have."""
+        other = other._params if isinstance(other, ParamHandler) else other
+        for key, param in other.items():
+            if key in self._params:
+                self._params[key].makeDefault(param.values)
+
+    def printState(self):
+        return "\n".join(p.printState() for p in self._params.values())
+
+    def __repr__(self):
+        return f"ParamHandler({list(self._params)})"

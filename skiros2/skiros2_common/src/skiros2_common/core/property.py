@@ -1,0 +1,238 @@
+"""A key with a typed list of values: the building block of parameters and element properties."""
+
+import ast
+import time
+
+import skiros2_common.tools.logger as log
+
+_TRUE_STRINGS = ("true", "1", "yes", "on")
+_FALSE_STRINGS = ("false", "0", "no", "off", "")
+
+
+def parse_bool(text):
+    """Reads a bool from its usual spellings ("true"/"false", "1"/"0", "yes"/"no", "on"/"off").
+
+    Raises:
+        ValueError: the text is none of them.
+    """
+    lowered = text.strip().lower()
+    if lowered in _TRUE_STRINGS:
+        return True
+    if lowered in _FALSE_STRINGS:
+        return False
+    raise ValueError(f"'{text}' is not a boolean (use true or false)")
+
+
+class Property:
+    """A key with a typed, ordered list of values.
+
+    Args:
+        key: the property name, e.g. ``"skiros:PositionX"``.
+        value: a single value (the type is taken from it), a non-empty list of values of one type,
+            or a type (``str``, ``float``, ``Element`` ...) for a property without values.
+
+    Raises:
+        ValueError: an empty list, or a list mixing types.
+
+    Setters log a type mismatch and ignore the value, as the original SkiROS2 does; skill
+    libraries rely on that. Ints are accepted (and converted) where floats are expected.
+    """
+
+    def __init__(self, key, value):
+        self._key = key
+        self.last_update = time.time()
+        if isinstance(value, type):
+            self._data_type = value
+            self._values = []
+        elif isinstance(value, list):
+            if not value:
+                raise ValueError(f"Property {key}: an empty list has no type; pass the type instead")
+            self._data_type = type(value[0])
+            for v in value:
+                if not self._accepts(v):
+                    raise ValueError(f"Property {key}: mixed types in {value!r}")
+            self._values = [self._coerce(v) for v in value]
+        else:
+            self._data_type = type(value)
+            self._values = [value]
+
+    # --- type checks ---------------------------------------------------------------------------
+    def _accepts(self, value):
+        if isinstance(value, self._data_type):
+            return True
+        return self._data_type is float and isinstance(value, int) and not isinstance(value, bool)
+
+    def _coerce(self, value):
+        if self._data_type is float and not isinstance(value, float):
+            return float(value)
+        return value
+
+    def _mismatch(self, where, value):
+        log.error(where, f"{self._key}: input {repr(value)[:200]} ({type(value).__name__}) is not of type {self._data_type.__name__}. Ignored.")
+
+    def _touch(self):
+        self.last_update = time.time()
+
+    def dataType(self):
+        """The type of the values."""
+        return self._data_type
+
+    def dataTypeIs(self, value):
+        """True if ``value`` (a type or an instance) is of this property's type."""
+        if isinstance(value, type):
+            return value is self._data_type or issubclass(value, self._data_type)
+        return self._accepts(value)
+
+    def makeInstance(self):
+        """A new default instance of the property's type (e.g. ``0.0`` for float)."""
+        return self._data_type()
+
+    # --- access ---------------------------------------------------------------------------------
+    @property
+    def key(self):
+        return self._key
+
+    @key.setter
+    def key(self, key):
+        self._key = key
+
+    @property
+    def value(self):
+        """The first value, or None when there is none."""
+        return self._values[0] if self._values else None
+
+    @value.setter
+    def value(self, value):
+        self.setValue(value)
+
+    @property
+    def values(self):
+        """The list of values itself (in-place changes are seen by every holder)."""
+        return self._values
+
+    @values.setter
+    def values(self, values):
+        self.setValues(values)
+
+    def isSpecified(self):
+        """True if the property holds at least one value."""
+        return len(self._values) > 0
+
+    def isList(self):
+        """True if the property holds more than one value."""
+        return len(self._values) > 1
+
+    def getValue(self, index=0):
+        """The value at ``index``, or None when there is none."""
+        try:
+            return self._values[index]
+        except IndexError:
+            return None
+
+    def getValues(self):
+        return self._values
+
+    def find(self, value):
+        """Index of the first value equal to ``value``, or -1."""
+        for i, v in enumerate(self._values):
+            if v is value or v == value:
+                return i
+        return -1
+
+    # --- modification ---------------------------------------------------------------------------
+    def setValue(self, value, index=0):
+        """Sets the value at ``index`` (an index past the end appends). Logs and ignores a type mismatch."""
+        if not self._accepts(value):
+            self._mismatch("setValue", value)
+            return
+        value = self._coerce(value)
+        if index < len(self._values):
+            self._values[index] = value
+        else:
+            self._values.append(value)
+        self._touch()
+
+    def setValues(self, values):
+        """Replaces all values with a fresh list; ``None`` clears. Logs and ignores a type mismatch."""
+        if values is None:
+            self._values = []
+        elif isinstance(values, (list, tuple)):
+            for v in values:
+                if not self._accepts(v):
+                    self._mismatch("setValues", v)
+                    return
+            self._values = [self._coerce(v) for v in values]
+        else:
+            if not self._accepts(values):
+                self._mismatch("setValues", values)
+                return
+            self._values = [self._coerce(values)]
+        self._touch()
+
+    def addValue(self, value):
+        """Appends a value. Logs and ignores a type mismatch."""
+        if not self._accepts(value):
+            self._mismatch("addValue", value)
+            return
+        self._values.append(self._coerce(value))
+        self._touch()
+
+    def removeValue(self, value):
+        """Removes the first value equal to ``value``; returns True if one was removed."""
+        index = self.find(value)
+        if index < 0:
+            return False
+        del self._values[index]
+        self._touch()
+        return True
+
+    def unset(self):
+        """Removes every value (the type stays)."""
+        self._values = []
+        self._touch()
+
+    def _value_from_str(self, text):
+        if self._data_type is bool:
+            return parse_bool(text)
+        if self._data_type in (dict, list, tuple):
+            return self._data_type(ast.literal_eval(text))
+        return self._data_type(text)
+
+    def setValueFromStr(self, text, index=0):
+        """Parses ``text`` with the property's type and sets it at ``index``.
+
+        Raises:
+            ValueError: the text does not parse as the property's type.
+        """
+        try:
+            value = self._value_from_str(text)
+        except (ValueError, SyntaxError, TypeError) as e:
+            raise ValueError(f"{self._key}: cannot read '{text}' as {self._data_type.__name__}: {e}") from e
+        self.setValue(value, index)
+
+    def setValuesFromStr(self, text):
+        """Parses a ``;``-separated list of values (empty text clears).
+
+        Raises:
+            ValueError: an item does not parse as the property's type.
+        """
+        items = text.split(";") if text != "" else []
+        parsed = []
+        for item in items:
+            try:
+                parsed.append(self._value_from_str(item))
+            except (ValueError, SyntaxError, TypeError) as e:
+                raise ValueError(f"{self._key}: cannot read '{item}' as {self._data_type.__name__}: {e}") from e
+        self.setValues(parsed)
+
+    def getValuesStr(self):
+        """The values as a ``;``-separated string."""
+        return ";".join(str(v) for v in self._values)
+
+    def printState(self):
+        """``"key:[v1, v2]"``, cut after 500 characters."""
+        text = f"{self._key}:{self._values}"
+        return text if len(text) <= 500 else text[:500] + "...]"
+
+    def __repr__(self):
+        return self.printState()

@@ -1,0 +1,417 @@
+"""World elements: individuals of the world model with properties, relations and reasoner data.
+
+An Element is a plain object; the world model interface adds it to, and reads it from, the world
+model server. Relations are dicts ``{'src', 'type', 'dst', 'state', 'abstract'}`` where ``"-1"``
+stands for the element itself.
+"""
+
+import time
+
+import skiros2_common.tools.logger as log
+from skiros2_common.core.property import Property
+
+_XSD_TYPES = {
+    "xsd:double": float, "xsd:float": float, "xsd:decimal": float,
+    "xsd:int": int, "xsd:integer": int, "xsd:long": int,
+    "xsd:boolean": bool, "xsd:bool": bool,
+    "xsd:string": str,
+}
+
+SELF = "-1"
+"""Stands for the element itself at one end of a relation."""
+
+
+def _convert(value, datatype):
+    if isinstance(value, datatype):
+        return value
+    if datatype is bool and isinstance(value, str):
+        from skiros2_common.core.property import parse_bool
+        return parse_bool(value)
+    return datatype(value)
+
+
+class _ReasonerRegistry:
+    """The reasoner plugins known in this process, loaded on first use.
+
+    The packages to load come from a source function (the ROS layer sets one that reads the
+    ``wm/reasoners_pkgs`` parameter); ``register`` adds instances directly (servers, tests).
+    """
+
+    def __init__(self):
+        self.packages_source = None
+        self.loaded = False
+        self.by_name = {}
+        self.by_data_code = {}
+        self.by_relation = {}
+        self.by_property = {}
+
+    def register(self, reasoner):
+        name = reasoner.__class__.__name__
+        self.by_name[name] = reasoner
+        for code in reasoner.getAssociatedData():
+            self.by_data_code[code] = name
+        for rel in reasoner.getAssociatedRelations():
+            self.by_relation[rel] = name
+        for prop in reasoner.getAssociatedProperties():
+            self.by_property[prop] = name
+
+    def ensure_loaded(self):
+        if self.loaded:
+            return
+        self.loaded = True
+        packages = self.packages_source() if self.packages_source else []
+        if not packages:
+            return
+        from skiros2_common.core.discrete_reasoner import DiscreteReasoner
+        from skiros2_common.tools.plugin_loader import PluginLoader
+        loader = PluginLoader()
+        for package in packages:
+            try:
+                loader.load(package, DiscreteReasoner)
+            except ImportError as e:
+                log.error("Element", f"Cannot load reasoner package '{package}': {e}")
+        for cls in loader:
+            if cls.__name__ not in self.by_name:
+                self.register(cls())
+
+    def get(self, name):
+        self.ensure_loaded()
+        if name not in self.by_name:
+            raise KeyError(f"Reasoner '{name}' is not loaded (loaded: {sorted(self.by_name)}). "
+                           "Check the wm/reasoners_pkgs parameter.")
+        return self.by_name[name]
+
+
+reasoners = _ReasonerRegistry()
+
+
+def set_reasoner_packages_source(source):
+    """Sets the function that lists the Python packages holding reasoner plugins."""
+    reasoners.packages_source = source
+    reasoners.loaded = False
+
+
+class Element:
+    """An individual of the world model.
+
+    Args:
+        etype: ontology class, e.g. ``"skiros:Product"``.
+        elabel: free text or template name.
+        eid: ``"<type>-<n>"`` once in the world model; ``""`` for an abstract element (a template).
+    """
+
+    def __init__(self, etype="Unknown", elabel="", eid=""):
+        self._id = eid
+        self._type = etype
+        self._label = elabel
+        self._properties = {}
+        self._relations = []
+        self._local_relations = []
+        self._last_update = time.time()
+
+    # --- identity -------------------------------------------------------------------------------
+    @property
+    def id(self):
+        return self._id
+
+    @id.setter
+    def id(self, eid):
+        self._id = eid
+
+    @property
+    def type(self):
+        return self._type
+
+    @type.setter
+    def type(self, etype):
+        self._type = etype
+        self._touch()
+
+    @property
+    def label(self):
+        return self._label
+
+    @label.setter
+    def label(self, label):
+        self._label = label
+        self._touch()
+
+    def _touch(self):
+        self._last_update = time.time()
+
+    def getLastUpdate(self):
+        """time.time() of the last change made through this object."""
+        return self._last_update
+
+    def isAbstract(self):
+        """True if the element is not (yet) in the world model."""
+        return self._id == ""
+
+    def getIdNumber(self):
+        """The number after the last ``-`` of the id, or -1 when there is none."""
+        head, sep, tail = self._id.rpartition("-")
+        if not sep or not head:
+            return -1
+        try:
+            return int(tail)
+        except ValueError:
+            return -1
+
+    def setUri(self, number):
+        """Sets the id to ``<type>-<number>``."""
+        self._id = f"{self._type}-{number}"
+
+    # --- properties -----------------------------------------------------------------------------
+    @property
+    def available_properties(self):
+        return self._properties.keys()
+
+    @property
+    def properties(self):
+        return self._properties.values()
+
+    def hasProperty(self, key, value=None, not_none=False):
+        """True if the property exists (and holds ``value``; or, with not_none, any value)."""
+        prop = self._properties.get(key)
+        if prop is None:
+            return False
+        if value is not None:
+            return prop.find(value) >= 0
+        if not_none:
+            return prop.isSpecified()
+        return True
+
+    def getProperty(self, key):
+        """The Property of ``key``.
+
+        Raises:
+            KeyError: the element has no such property.
+        """
+        try:
+            return self._properties[key]
+        except KeyError:
+            raise KeyError(f"{self.printState()} has no property '{key}' (it has {sorted(self._properties)})") from None
+
+    def setProperty(self, key, value, datatype=None, force_convertion=False):
+        """Sets the values of a property, creating it if needed.
+
+        Args:
+            key: property name.
+            value: a value, a list of values, or None (a property without values).
+            datatype: ``xsd:double|float|int|integer|boolean|string``: the property gets that type
+                and the values are converted to it.
+            force_convertion: convert the values to the existing property's type.
+        """
+        values = value if isinstance(value, list) else ([] if value is None else [value])
+        if datatype is not None:
+            pytype = _XSD_TYPES.get(datatype)
+            if pytype is None:
+                log.error("setProperty", f"{key}: unknown datatype '{datatype}' (known: {sorted(_XSD_TYPES)}). Ignored.")
+                return
+            try:
+                converted = [_convert(v, pytype) for v in values]
+            except (TypeError, ValueError) as e:
+                log.error("setProperty", f"{key}: cannot convert {values!r} to {datatype}: {e}. Ignored.")
+                return
+            prop = Property(key, pytype)
+            prop.setValues(converted)
+            self._properties[key] = prop
+        elif key in self._properties:
+            prop = self._properties[key]
+            if force_convertion:
+                try:
+                    values = [_convert(v, prop.dataType()) for v in values]
+                except (TypeError, ValueError) as e:
+                    log.error("setProperty", f"{key}: cannot convert {values!r} to {prop.dataType().__name__}: {e}")
+                    return
+            prop.setValues(values)
+        elif values:
+            self._properties[key] = Property(key, values)
+        else:
+            self._properties[key] = Property(key, str)
+        self._touch()
+        if key == "skiros:DiscreteReasoner":
+            for name in values:
+                self._attach_reasoner(name)
+
+    def appendProperty(self, key, value):
+        """Adds a value to a property, creating it if needed."""
+        if key in self._properties:
+            self._properties[key].addValue(value)
+        else:
+            self._properties[key] = Property(key, value)
+        self._touch()
+
+    def removeProperty(self, key):
+        """Removes a property (no error if absent)."""
+        if self._properties.pop(key, None) is not None:
+            self._touch()
+
+    # --- relations ------------------------------------------------------------------------------
+    @staticmethod
+    def _end(x):
+        """A relation end as stored: an id string, or an Element not yet in the world model."""
+        if isinstance(x, Element) and x.id:
+            return x.id
+        return x
+
+    def addRelation(self, subj, pred, obj, value=True, abstract=False):
+        """Adds a relation; ``"-1"`` stands for this element.
+
+        An end that is an Element without id makes a local relation, written to the world model
+        when this element is added through the world model interface.
+        """
+        subj, obj = self._end(subj), self._end(obj)
+        rel = {"src": subj, "type": pred, "dst": obj, "state": value, "abstract": abstract}
+        if isinstance(subj, Element) or isinstance(obj, Element):
+            if rel not in self._local_relations:
+                self._local_relations.append(rel)
+        elif not self._find_relation(subj, pred, obj, value, abstract):
+            self._relations.append(rel)
+        self._touch()
+
+    def _find_relation(self, subj, pred, obj, value, abstract):
+        for r in self._relations:
+            if r["src"] == subj and r["type"] == pred and r["dst"] == obj \
+                    and r.get("state", True) == value and r.get("abstract", False) == abstract:
+                return r
+        return None
+
+    def setRelation(self, subj, pred, obj, value=True, abstract=False):
+        """Replaces the relations of ``pred`` on this element's side(s), then adds this one."""
+        subj, obj = self._end(subj), self._end(obj)
+        self._relations = [r for r in self._relations if not (
+            r["type"] == pred and ((subj == SELF and r["src"] == SELF) or (obj == SELF and r["dst"] == SELF)))]
+        self.addRelation(subj, pred, obj, value, abstract)
+
+    def getRelations(self, subj="", pred=None, obj=""):
+        """The relations matching the filters: ``""`` (or an empty pred list) matches anything."""
+        if pred is None or pred == []:
+            preds = None
+        elif isinstance(pred, str):
+            preds = None if pred == "" else {pred}
+        else:
+            preds = set(pred)
+        return [r for r in self._relations
+                if (subj == "" or r["src"] == subj) and (obj == "" or r["dst"] == obj)
+                and (preds is None or r["type"] in preds)]
+
+    def getRelation(self, subj="", pred=None, obj=""):
+        """The first matching relation, or None."""
+        matches = self.getRelations(subj, pred, obj)
+        return matches[0] if matches else None
+
+    def hasRelation(self, subj, pred, obj, value=True, abstract=False):
+        """True if the relation is there (``"-1"`` and this element's id are interchangeable)."""
+        if self._find_relation(subj, pred, obj, value, abstract):
+            return True
+        if self._id:
+            s = self._id if subj == SELF else SELF if subj == self._id else subj
+            o = self._id if obj == SELF else SELF if obj == self._id else obj
+            return self._find_relation(s, pred, o, value, abstract) is not None
+        return False
+
+    def removeRelation(self, relation):
+        """Removes relations equal to ``relation`` (a dict; missing state/abstract keys match any)."""
+        before = len(self._relations)
+        self._relations = [r for r in self._relations if not all(r.get(k) == v for k, v in relation.items())]
+        if len(self._relations) != before:
+            self._touch()
+
+    def removeRelations(self, relations):
+        for r in list(relations):
+            self.removeRelation(r)
+
+    def removeRelation2(self, subj, pred, obj, value=True, abstract=False):
+        self.removeRelation({"src": subj, "type": pred, "dst": obj, "state": value, "abstract": abstract})
+
+    # --- reasoner data --------------------------------------------------------------------------
+    def _attach_reasoner(self, name):
+        try:
+            reasoner = reasoners.get(name)
+        except KeyError as e:
+            log.warn("Element", str(e))
+            return
+        reasoner.onAddProperties(self)
+
+    def setReasoner(self, name):
+        """Tags the element with a reasoner, which adds its default properties."""
+        if not self.hasProperty("skiros:DiscreteReasoner", name):
+            self.appendProperty("skiros:DiscreteReasoner", name)
+            self._attach_reasoner(name)
+
+    def unsetReasoner(self, name):
+        """Removes a reasoner tag and the reasoner's properties."""
+        if self.hasProperty("skiros:DiscreteReasoner", name):
+            self.getProperty("skiros:DiscreteReasoner").removeValue(name)
+            try:
+                reasoners.get(name).onRemoveProperties(self)
+            except KeyError as e:
+                log.warn("Element", str(e))
+
+    def getAssociatedReasonerId(self, key):
+        """Name of the reasoner that owns a data code, relation or property, or None."""
+        reasoners.ensure_loaded()
+        return reasoners.by_data_code.get(key) or reasoners.by_relation.get(key) or reasoners.by_property.get(key)
+
+    def _reasoner_for(self, code):
+        name = self.getAssociatedReasonerId(code)
+        if name is None:
+            raise KeyError(f"No loaded reasoner handles data '{code}' (loaded: {sorted(reasoners.by_name)})")
+        return reasoners.get(name)
+
+    def hasData(self, code):
+        return self._reasoner_for(code).hasData(self, code)
+
+    def getData(self, code):
+        """Reasoner data, e.g. ``getData(":Position")`` -> [x, y, z]."""
+        return self._reasoner_for(code).getData(self, code)
+
+    def setData(self, code, data):
+        """Sets reasoner data (attaching the reasoner if needed)."""
+        reasoner = self._reasoner_for(code)
+        self.setReasoner(reasoner.__class__.__name__)
+        reasoner.setData(self, data, code)
+        self._touch()
+
+    # --- matching -------------------------------------------------------------------------------
+    def isInstance(self, abstract, wmi):
+        """True if this element matches the template ``abstract``.
+
+        Type equal or a subclass, same label (unless the template's is empty or "Unknown"), every
+        template property value present, and the template's relation placeholders true in the world model.
+        """
+        if self._type != abstract.type and self._type not in wmi.get_sub_classes(abstract.type):
+            return False
+        if abstract.label not in ("", "Unknown") and abstract.label != self._label:
+            return False
+        for prop in abstract.properties:
+            if not self.hasProperty(prop.key):
+                return False
+            for v in prop.values:
+                if v not in ("", None) and not self.hasProperty(prop.key, v):
+                    return False
+        for r in abstract.getRelations():
+            if r.get("abstract"):
+                continue
+            if r["src"] == SELF and isinstance(r["dst"], str) and "-" in r["dst"][1:]:
+                if bool(wmi.get_relations(self._id, r["type"], r["dst"])) != r.get("state", True):
+                    return False
+            elif r["dst"] == SELF and isinstance(r["src"], str) and "-" in r["src"][1:]:
+                if bool(wmi.get_relations(r["src"], r["type"], self._id)) != r.get("state", True):
+                    return False
+        return True
+
+    # --- printing -------------------------------------------------------------------------------
+    def printState(self, verbose=False, filter=""):
+        """``"<id or type>-<label>"``; with verbose, the properties and relations too."""
+        text = f"{self._id if self._id else self._type}-{self._label}"
+        if not verbose:
+            return text
+        lines = [text]
+        lines += [f"  {p.printState()}" for k, p in self._properties.items() if filter in k]
+        lines += [f"  {r['src']}-{r['type']}-{r['dst']}" for r in self._relations if filter in r["type"]]
+        return "\n".join(lines)
+
+    def __repr__(self):
+        return self.printState()
