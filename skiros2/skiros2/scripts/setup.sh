@@ -16,14 +16,15 @@ Each step is skipped when its inputs have not changed since the last run.
 
 Options:
   --force-build   rebuild even when no package or message file changed
-  --quiet         print only the path of the environment file
+  --quiet         print no progress
   --help          show this text
 
 Environment:
   SKIROS2_HOME    where the venv and workspaces live (default: ~/.cache/skiros2)
   SKIROS2_WS      build/devel folder of this checkout (default: $SKIROS2_HOME/ws-<checkout id>)
 
-Afterwards:  source "$SKIROS2_WS/env.sh"
+The last line on standard output is the path of the environment file; afterwards:
+  source "$SKIROS2_WS/env.sh"
 EOF
 }
 
@@ -135,5 +136,4 @@ unset _skiros2_nounset
 EOF
 mv "$SKIROS2_WS/env.sh.tmp" "$SKIROS2_WS/env.sh"
 say "ready: source $SKIROS2_WS/env.sh"
-[ "$quiet" = 1 ] && echo "$SKIROS2_WS/env.sh"
-exit 0
+echo "$SKIROS2_WS/env.sh"

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Runs all tests of the SkiROS2 workspace from nothing: set-up (idempotent), lint, pytest.
+set -euo pipefail
+
+usage() {
+    cat <<'TXT'
+Usage: test.sh [--help] [PYTEST_ARGS...]
+
+Sets up the workspace (skiros2/skiros2/scripts/setup.sh: apt packages, venv, catkin build),
+runs `ruff check` and then pytest over every package (unit tests without ROS, integration tests
+that start their own roscore and nodes on free ports). Exits non-zero when anything fails.
+Extra arguments go to pytest, e.g. `test.sh -k world_model -x`.
+TXT
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; esac
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+env_file=$("$here/setup.sh" | tail -n 1)
+# shellcheck disable=SC1090
+source "$env_file"
+cd "$SKIROS2_SRC"
+
+echo "[skiros2 test] ruff check --target-version py310"
+ruff check --target-version py310 --quiet .
+
+echo "[skiros2 test] pytest"
+# Integration tests start their own masters; keep ROS logs out of the user's ~/.ros.
+export ROS_HOME="${ROS_HOME_FOR_TESTS:-$SKIROS2_WS/test_ros_home}"
+mkdir -p "$ROS_HOME"
+set +e
+python3 -m pytest "$@"
+rc=$?
+set -e
+if [ "$rc" = 5 ]; then
+    echo "[skiros2 test] ERROR: pytest collected no tests" >&2
+    exit 1
+fi
+exit "$rc"

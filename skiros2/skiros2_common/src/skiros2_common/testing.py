@@ -1,0 +1,132 @@
+"""Helpers for integration tests: a real roscore on a free port and ROS nodes run as child processes.
+
+Used by the workspace's pytest fixtures (``conftest.py`` at the repository root); usable from any
+test suite of a skill library. Everything started here is stopped by PID.
+"""
+
+import os
+import signal
+import socket
+import subprocess
+import time
+import xmlrpc.client
+
+
+def free_port():
+    """A TCP port on 127.0.0.1 that is free now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def master_is_up(uri, timeout=0.5):
+    """True if a ROS master answers at ``uri``."""
+    proxy = xmlrpc.client.ServerProxy(uri)
+    socket.setdefaulttimeout(timeout)
+    try:
+        code, _, _ = proxy.getPid("/skiros2_testing")
+        return code == 1
+    except (OSError, xmlrpc.client.Error):
+        return False
+    finally:
+        socket.setdefaulttimeout(None)
+
+
+def stop_process(proc, timeout=10.0):
+    """SIGINT, then SIGTERM, then SIGKILL the process group of ``proc``; returns its exit code."""
+    if proc.poll() is not None:
+        return proc.returncode
+    for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            return proc.wait(wait)
+        except subprocess.TimeoutExpired:
+            continue
+    return proc.poll()
+
+
+class RosMaster:
+    """A roscore on a free port of 127.0.0.1, with its own ROS_HOME.
+
+    Args:
+        ros_home: folder for logs (a fresh temporary one by default).
+    """
+
+    def __init__(self, ros_home):
+        self.port = free_port()
+        self.uri = f"http://127.0.0.1:{self.port}"
+        self.ros_home = ros_home
+        self.proc = None
+
+    @property
+    def env(self):
+        """The environment for processes that use this master."""
+        env = dict(os.environ)
+        env.update(ROS_MASTER_URI=self.uri, ROS_IP="127.0.0.1", ROS_HOME=self.ros_home, PYTHONUNBUFFERED="1")
+        env.pop("ROS_HOSTNAME", None)
+        return env
+
+    def start(self, timeout=20.0):
+        os.makedirs(self.ros_home, exist_ok=True)
+        self.log = open(os.path.join(self.ros_home, "roscore.out"), "w")  # noqa: SIM115 - closed in stop()
+        self.proc = subprocess.Popen(["roscore", "-p", str(self.port)], env=self.env, stdout=self.log,
+                                     stderr=subprocess.STDOUT, start_new_session=True)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"roscore exited with {self.proc.returncode}; see {self.log.name}")
+            if master_is_up(self.uri):
+                return self
+            time.sleep(0.1)
+        self.stop()
+        raise RuntimeError(f"roscore did not answer on {self.uri} within {timeout} s")
+
+    def stop(self):
+        if self.proc is not None:
+            stop_process(self.proc)
+            self.proc = None
+            self.log.close()
+
+
+class NodeProcess:
+    """A ROS node (``rosrun``/``roslaunch`` or any command) run as a child process, stopped by PID.
+
+    Args:
+        cmd: the command line (list).
+        env: environment (e.g. ``RosMaster.env``).
+        log_path: file for its stdout and stderr.
+    """
+
+    def __init__(self, cmd, env, log_path):
+        self.cmd = cmd
+        self.env = env
+        self.log_path = log_path
+        self.proc = None
+
+    def start(self):
+        self.log = open(self.log_path, "w")  # noqa: SIM115 - closed in stop()
+        self.proc = subprocess.Popen(self.cmd, env=self.env, stdout=self.log, stderr=subprocess.STDOUT,
+                                     start_new_session=True)
+        return self
+
+    @property
+    def pid(self):
+        return self.proc.pid
+
+    def alive(self):
+        return self.proc is not None and self.proc.poll() is None
+
+    def output(self):
+        """What the process printed so far."""
+        with open(self.log_path) as f:
+            return f.read()
+
+    def stop(self, timeout=10.0):
+        if self.proc is None:
+            return None
+        code = stop_process(self.proc, timeout)
+        self.log.close()
+        return code
