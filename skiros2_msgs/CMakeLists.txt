@@ -31,3 +31,11 @@ add_action_files(FILES AssignTask.action)
 generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs actionlib_msgs)
+
+if(CATKIN_ENABLE_TESTING)
+  # pytest: the generated definitions keep the original md5 sums (skiros2_common's
+  # skiros2_add_pytests cannot be used here: skiros2_common depends on this package).
+  catkin_run_tests_target("pytest" "${PROJECT_NAME}" "pytest-${PROJECT_NAME}.xml"
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/test --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-${PROJECT_NAME}.xml"
+    WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}")
+endif()

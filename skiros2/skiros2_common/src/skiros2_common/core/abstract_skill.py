@@ -91,10 +91,10 @@ class SkillDescription:
         if isinstance(options, str):
             description = description or options
             options = None
-        options = list(options or [])
-        self._params.addParam(key, value, param_type, description)
+        options = [options] if isinstance(options, ParamOptions) else list(options or [])
+        param = self._params.addParam(key, value, param_type, description)
         self._param_options[key] = options
-        if not isinstance(value, Element):
+        if not param.dataTypeIs(Element):
             return
         for option in options:
             if option == ParamOptions.Consume:
@@ -105,8 +105,8 @@ class SkillDescription:
                 self.addPreCondition(self.getPropCond(key + "Idle", "skiros:StateProperty", key, "=", "Idle", True))
                 self.addHoldCondition(self.getPropCond(key + "Busy", "skiros:StateProperty", key, "=", "Idle", False))
                 self.addPostCondition(self.getPropCond(key + "Idle", "skiros:StateProperty", key, "=", "Idle", True))
-            elif option == ParamOptions.RespectType:
-                self.addPreCondition(cond.ConditionOnType(key + "OfType", key, value.type))
+            elif option == ParamOptions.RespectType and param.default is not None:
+                self.addPreCondition(cond.ConditionOnType(key + "OfType", key, param.default.type))
 
     def paramOptions(self, key):
         """The ParamOptions given to ``key``."""
@@ -164,6 +164,14 @@ class SkillDescription:
     def getDescription(self):
         """(type, params, pre, hold, post)."""
         return self._type, self._params, self._pre_conditions, self._hold_conditions, self._post_conditions
+
+    def setDescription(self, stype, params, pre_conditions, hold_conditions, post_conditions):
+        """Sets type, params (a ParamHandler) and condition lists, as returned by ``getDescription``."""
+        self._type = stype
+        self._params = params
+        self._pre_conditions = pre_conditions
+        self._hold_conditions = hold_conditions
+        self._post_conditions = post_conditions
 
     def getModifiedParams(self):
         """The params whose values differ from their defaults."""

@@ -66,10 +66,15 @@ class ConditionBase:
         """Renames a parameter key."""
 
     def isEqual(self, other):
-        return type(self) is type(other) and self._same_target(other) and self._desired_state == other._desired_state
+        """Same kind, same params and predicate, same desired state (the label does not count)."""
+        return self._same_kind(other) and self._same_target(other) and self._desired_state == other._desired_state
 
     def hasConflict(self, other):
-        return type(self) is type(other) and self._same_target(other) and self._desired_state != other._desired_state
+        """Same kind, same params and predicate, opposite desired state."""
+        return self._same_kind(other) and self._same_target(other) and self._desired_state != other._desired_state
+
+    def _same_kind(self, other):
+        return type(self) is type(other)
 
     def _same_target(self, other):
         return self.getKeys() == other.getKeys() and self._owl_label == other._owl_label
@@ -325,6 +330,10 @@ class ConditionIsSpecified(_OnSubject):
 
     def _ends(self):
         return [self._subject_key, "specified"]
+
+    def _same_kind(self, other):
+        # ConditionGenerate tests the same thing: "HasX" (Generate, True) conflicts with "UnsetX" (IsSpecified, False)
+        return isinstance(other, ConditionIsSpecified)
 
     def evaluate(self, ph, wmi):
         subj = self._param_value(ph, self._subject_key)

@@ -24,6 +24,12 @@ def _as_param_type(param_type):
     raise ValueError(f"unknown parameter type {param_type!r} (use ParamTypes.Required/Optional/Inferred or 0..2)")
 
 
+def _same_value(a, b):
+    if isinstance(a, Element) and isinstance(b, Element):
+        return a is b or a.printState(verbose=True) == b.printState(verbose=True)
+    return a == b
+
+
 class Param(Property):
     """A skill parameter: a Property with a description, a kind (ParamTypes) and a default.
 
@@ -89,13 +95,14 @@ class Param(Property):
         return len(self._default) > 0
 
     def hasDefaultValues(self):
-        """True if the current values are the default ones."""
-        return self._values == self._default
+        """True if the current values are the default ones (elements compared by content)."""
+        return len(self._values) == len(self._default) and all(
+            _same_value(v, d) for v, d in zip(self._values, self._default, strict=True))
 
     def makeDefault(self, values):
-        """Sets the values and makes them the default."""
-        self.setValues(values)
-        self._default = copy.deepcopy(self._values)
+        """Sets the values and makes them the default (a type mismatch is logged and changes nothing)."""
+        if self.setValues(values):
+            self._default = copy.deepcopy(self._values)
 
     def setDefault(self):
         """Resets the values to (a copy of) the default."""
@@ -235,33 +242,38 @@ class ParamHandler:
                 param.setDefault()
 
     def remap(self, old, new):
-        """Renames param ``old`` to ``new`` (keeps order)."""
+        """Renames param ``old`` to ``new`` (keeps order); refused, with an error, if ``new`` exists."""
         if old not in self._params or old == new:
+            return
+        if new in self._params:
+            log.error("ParamHandler", f"Cannot remap '{old}' to '{new}': '{new}' is already a param. Ignored.")
             return
         self._params = {(new if k == old else k): p for k, p in self._params.items()}
         self._params[new].key = new
 
     # --- blackboard rules -----------------------------------------------------------------------
     def merge(self, other):
-        """Writes ``other``'s params into this map: the blackboard update rule.
+        """This map updated with ``other``'s params: the blackboard update rule.
 
-        A key both have: unspecified in ``other`` removes it here, else its values are copied.
-        A key only ``other`` has is added when specified.
+        Returns a new dict (a copy of this map; this map is unchanged, use ``reset`` to apply it):
+        a key both have is removed when unspecified in ``other``, else gets ``other``'s values;
+        a key only ``other`` has is added when specified.
         """
         other = other._params if isinstance(other, ParamHandler) else other
+        merged = self.getCopy()
         for key, param in other.items():
-            mine = self._params.get(key)
+            mine = merged.get(key)
             if mine is not None:
                 if param.isSpecified():
                     if mine.dataTypeIs(param.dataType()):
                         mine.setValues(param.values)
                     else:
-                        self._params[key] = copy.deepcopy(param)
+                        merged[key] = copy.deepcopy(param)
                 else:
-                    del self._params[key]
+                    del merged[key]
             elif param.isSpecified():
-                self._params[key] = copy.deepcopy(param)
-        return self
+                merged[key] = copy.deepcopy(param)
+        return merged
 
     def specifyParams(self, other, keep_default=False):
         """Copies the values of the keys both maps have from ``other``.

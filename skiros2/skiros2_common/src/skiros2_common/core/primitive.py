@@ -43,8 +43,8 @@ class PrimitiveBase(SkillCore):
         self._tick_keeper.tic()
         state = self.execute()
         if not isinstance(state, State):
-            raise ValueError(f"{self._label}.execute() returned {state!r}; return self.step(), self.success() "
-                             "or self.fail(msg, code)")
+            raise ValueError(f"{self._label}.execute() returned {state!r}, not a State; return self.step(), "
+                             "self.success() or self.fail(msg, code)")
         self._setState(state)
         self._sync_changed_elements(started)
         if state in (State.Success, State.Failure):
@@ -59,7 +59,7 @@ class PrimitiveBase(SkillCore):
             first = param.value
             if first is None or not first.id:
                 continue
-            if not (param.hasChanges(since) or any(e.getLastUpdate() > since for e in param.values)):
+            if not (param.hasChanges(since, tolerance_us=0) or any(e.getLastUpdate() > since for e in param.values)):
                 continue
             for i, e in enumerate(param.values):
                 if e.id:

@@ -153,21 +153,26 @@ class Property:
         self._touch()
 
     def setValues(self, values):
-        """Replaces all values with a fresh list; ``None`` clears. Logs and ignores a type mismatch."""
+        """Replaces all values with a fresh list; ``None`` clears. Logs and ignores a type mismatch.
+
+        Returns:
+            bool: False when the values were ignored.
+        """
         if values is None:
             self._values = []
         elif isinstance(values, (list, tuple)):
             for v in values:
                 if not self._accepts(v):
                     self._mismatch("setValues", v)
-                    return
+                    return False
             self._values = [self._coerce(v) for v in values]
         else:
             if not self._accepts(values):
                 self._mismatch("setValues", values)
-                return
+                return False
             self._values = [self._coerce(values)]
         self._touch()
+        return True
 
     def addValue(self, value):
         """Appends a value. Logs and ignores a type mismatch."""

@@ -140,8 +140,8 @@ class Element:
         self._last_update = time.time()
 
     def getLastUpdate(self):
-        """time.time() of the last change made through this object."""
-        return self._last_update
+        """time.time() of the last change made through this object or one of its Property objects."""
+        return max([self._last_update] + [p.last_update for p in self._properties.values()])
 
     def isAbstract(self):
         """True if the element is not (yet) in the world model."""
@@ -203,6 +203,8 @@ class Element:
             force_convertion: convert the values to the existing property's type.
         """
         values = value if isinstance(value, list) else ([] if value is None else [value])
+        reasoners_before = list(self._properties[key].values) \
+            if key == "skiros:DiscreteReasoner" and key in self._properties else []
         if datatype is not None:
             pytype = _XSD_TYPES.get(datatype)
             if pytype is None:
@@ -231,8 +233,13 @@ class Element:
             self._properties[key] = Property(key, str)
         self._touch()
         if key == "skiros:DiscreteReasoner":
-            for name in values:
-                self._attach_reasoner(name)
+            now = self._properties[key].values
+            for name in reasoners_before:
+                if name not in now:
+                    self._detach_reasoner(name)
+            for name in now:
+                if name not in reasoners_before:
+                    self._attach_reasoner(name)
 
     def appendProperty(self, key, value):
         """Adds a value to a property, creating it if needed."""
@@ -334,6 +341,14 @@ class Element:
             return
         reasoner.onAddProperties(self)
 
+    def _detach_reasoner(self, name):
+        try:
+            reasoner = reasoners.get(name)
+        except KeyError as e:
+            log.warn("Element", str(e))
+            return
+        reasoner.onRemoveProperties(self)
+
     def setReasoner(self, name):
         """Tags the element with a reasoner, which adds its default properties."""
         if not self.hasProperty("skiros:DiscreteReasoner", name):
@@ -344,10 +359,7 @@ class Element:
         """Removes a reasoner tag and the reasoner's properties."""
         if self.hasProperty("skiros:DiscreteReasoner", name):
             self.getProperty("skiros:DiscreteReasoner").removeValue(name)
-            try:
-                reasoners.get(name).onRemoveProperties(self)
-            except KeyError as e:
-                log.warn("Element", str(e))
+            self._detach_reasoner(name)
 
     def getAssociatedReasonerId(self, key):
         """Name of the reasoner that owns a data code, relation or property, or None."""

@@ -97,6 +97,16 @@ def _encode_value(value):
     return NOT_SERIALIZABLE
 
 
+def _decode_values(values, cls, name, what):
+    """Decodes a JSON list of values of wire type ``name``; NotSerializable placeholders are dropped."""
+    if not isinstance(values, list):
+        raise DeserializationError(f"{what}: 'values' must be a JSON list, got {str(values)[:200]}")
+    try:
+        return [v for v in (_decode_value(x, cls, name) for x in values) if v is not None]
+    except DeserializationError as e:
+        raise DeserializationError(f"{what}: {e}") from None
+
+
 def _decode_value(data, cls, name):
     decoder = _decoders.get(name)
     if decoder is not None:
@@ -140,8 +150,7 @@ def json2property(data):
     name = _field(data, "type", f"property {key}")
     cls = str2type(name)
     prop = Property(key, cls)
-    prop.setValues([v for v in (_decode_value(x, cls, name) for x in _field(data, "values", f"property {key}"))
-                    if v is not None])
+    prop.setValues(_decode_values(_field(data, "values", f"property {key}"), cls, name, f"property {key}"))
     return prop
 
 
@@ -161,7 +170,7 @@ def deserializePropertyMap(messages):
         if not isinstance(values, list):
             raise DeserializationError(f"property {m.key}: dataValue must be a JSON list, got {m.dataValue[:200]!r}")
         prop = Property(m.key, cls)
-        prop.setValues([v for v in (_decode_value(x, cls, m.dataType) for x in values) if v is not None])
+        prop.setValues(_decode_values(values, cls, m.dataType, f"property {m.key}"))
         result[m.key] = prop
     return result
 
@@ -206,7 +215,10 @@ def json2element(data):
     for p in props.values():
         prop = json2property(p)
         e._properties[prop.key] = prop
-    for r in data.get("relations", []):
+    relations = data.get("relations", [])
+    if not isinstance(relations, list):
+        raise DeserializationError(f"element {e.id or e.type}: 'relations' must be a list")
+    for r in relations:
         e.addRelation(_field(r, "src", "relation"), _field(r, "type", "relation"), _field(r, "dst", "relation"),
                       r.get("state", True), r.get("abstract", False))
     return e
@@ -241,7 +253,7 @@ def json2param(data):
     spec = data.get("specType", 0)
     if spec not in (0, 1, 2):
         raise DeserializationError(f"param {key}: specType must be 0, 1 or 2, got {spec!r}")
-    values = [v for v in (_decode_value(x, cls, name) for x in data.get("values", [])) if v is not None]
+    values = _decode_values(data.get("values", []), cls, name, f"param {key}")
     return Param(key, data.get("description", ""), values if values else cls, ParamTypes(spec + 1))
 
 
