@@ -2,7 +2,7 @@
 <package format="3">
   <name>skiros2_std_skills</name>
   <version>1.1.0</version>
-  <description>The SkiROS2 standard skills: wait, world-model primitives, the action-client primitive and task planning.</description>
+  <description>The SkiROS2 standard skills: wait, counter, world-model primitives, the action-client primitive (any ROS action as a skill) and the task-planning description.</description>
   <maintainer email="skiros2@example.org">SkiROS2 developers</maintainer>
   <license>LGPL-3.0-or-later</license>
 
@@ -11,10 +11,12 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>actionlib_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>skiros2_msgs</exec_depend>
   <exec_depend>skiros2_common</exec_depend>
   <exec_depend>skiros2_skill</exec_depend>
   <exec_depend>skiros2_world_model</exec_depend>
   <exec_depend>skiros2_task</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rosbash</test_depend>
 </package>

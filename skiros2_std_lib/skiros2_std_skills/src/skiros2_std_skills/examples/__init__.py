@@ -1,0 +1,1 @@
+"""Example skills of the standard library (loaded with it: their description names are kept distinctive)."""
