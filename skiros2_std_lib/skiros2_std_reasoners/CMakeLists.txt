@@ -5,3 +5,9 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 
 catkin_package()
+
+# Every launch file of the package parses and names existing packages and nodes
+find_package(roslaunch)
+roslaunch_add_file_check(launch)
+
+install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
