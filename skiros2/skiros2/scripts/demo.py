@@ -1,0 +1,125 @@
+"""The SkiROS2 demo, headless: a world model and a skill manager, a scene, a skill with an inferred parameter.
+
+Started by demo.sh (which sets up the workspace first). Everything runs on a private roscore on a free
+port and is stopped at the end; pass --keep to leave it running until Ctrl-C.
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+from skiros2_common.testing import NodeProcess, RosMaster
+
+
+def step(text):
+    print(f"\n=== {text}", flush=True)
+
+
+def wait_until(predicate, timeout, what):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.1)
+    raise RuntimeError(f"timed out after {timeout:.0f} s waiting for {what}")
+
+
+def run(cmd, env):
+    """Runs a command, showing its output; returns its exit code."""
+    print("$ " + " ".join(cmd), flush=True)
+    return subprocess.run(cmd, env=env).returncode
+
+
+def demo(master, logs, started):
+    import rospy
+    import tf2_ros
+
+    from skiros2_common.core.world_element import Element
+    from skiros2_world_model.ros.world_model_interface import WorldModelInterface
+
+    env = master.env
+    step("Starting the world model (node /wm, with the spatial reasoner) and the skill manager of robot test_robot")
+    system = NodeProcess(["roslaunch", "--wait", "skiros2", "skiros.launch", "robot_name:=test_robot",
+                          "libraries_list:=[skiros2_std_skills]", "skill_list:=[wait, wm_move_object]"],
+                         env, os.path.join(logs, "skiros.launch.log")).start()
+    started.append(system)
+    os.environ.update(env)
+    rospy.init_node("skiros2_demo", anonymous=True, disable_signals=True)
+    tf_buffer = tf2_ros.Buffer()
+    tf2_ros.TransformListener(tf_buffer)
+    wmi = WorldModelInterface("demo", make_cache=True, wait_timeout=30.0)
+    wait_until(lambda: wmi.resolve_element(Element("cora:Robot", "skiros:test_robot")) is not None, 60,
+               "the skill manager to register robot test_robot")
+    print(f"world model and skill manager up (logs: {system.log_path})")
+
+    step("The scene: the robot with its arm, gripper and camera, instanciated from the ontology's templates")
+    run(["rosrun", "skiros2_world_model", "view_scene"], env)
+
+    step("Adding two boxes and a product (a cube) in the first box")
+    scene = wmi.get_element("skiros:Scene-0")
+    boxes = []
+    for i, label in enumerate(("box_a", "box_b")):
+        box = Element("skiros:LargeBox", label)
+        box.setData(":Position", [0.5, -0.3 + 0.6 * i, 0.0])
+        box.setData(":Orientation", [0.0, 0.0, 0.0, 1.0])
+        box.addRelation(scene.id, "skiros:contain", "-1")
+        boxes.append(wmi.add_element(box))
+    cube = Element("skiros:Product", "cube")
+    cube.setData(":Position", [0.0, 0.0, 0.1])
+    cube.setData(":Orientation", [0.0, 0.0, 0.0, 1.0])
+    cube.setProperty("skiros:Weight", 0.2)
+    cube.addRelation(boxes[0].id, "skiros:contain", "-1")
+    cube = wmi.add_element(cube)
+    print(f"added {boxes[0].id}, {boxes[1].id} and {cube.id}")
+    run(["rosrun", "skiros2_world_model", "view_scene"], env)
+
+    step("Every element with a pose is a tf frame: the cube in the map frame")
+    wait_until(lambda: tf_buffer.can_transform("map", cube.id, rospy.Time(0)), 10, f"the tf frame {cube.id}")
+    t = tf_buffer.lookup_transform("map", cube.id, rospy.Time(0)).transform.translation
+    print(f"map -> {cube.id}: x={t.x:.2f} y={t.y:.2f} z={t.z:.2f}")
+
+    step(f"Running skill wm_move_object: Object={cube.id}, TargetLocation={boxes[1].id}; "
+         "StartLocation is inferred from the world model")
+    code = run(["rosrun", "skiros2_skill", "skill", "run", "wm_move_object", f"Object={cube.id}",
+                f"TargetLocation={boxes[1].id}", "--manager", "test_robot", "--timeout", "30"], env)
+    if code != 0:
+        raise RuntimeError(f"the skill failed (exit code {code})")
+
+    step("Where is the cube now? (SPARQL over the world model)")
+    run(["rosrun", "skiros2_world_model", "simple_query",
+         f"SELECT ?container WHERE {{ ?container skiros:contain {cube.id} . }}"], env)
+    wait_until(lambda: tf_buffer.can_transform(boxes[1].id, cube.id, rospy.Time(0)), 10, "the moved frame")
+    print(f"{cube.id} is now published in the frame of {boxes[1].id}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--keep", action="store_true", help="leave everything running until Ctrl-C")
+    args = parser.parse_args()
+    logs = tempfile.mkdtemp(prefix="skiros2_demo_")
+    master = RosMaster(os.path.join(logs, "ros_home")).start()
+    started = []
+    try:
+        demo(master, logs, started)
+        step("Demo done")
+        if args.keep:
+            print(f"Everything keeps running on ROS_MASTER_URI={master.uri}; Ctrl-C to stop.")
+            while True:
+                time.sleep(1)
+        return 0
+    except RuntimeError as e:
+        print(f"\nDEMO FAILED: {e}\nLogs are in {logs}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        for proc in started:
+            proc.stop()
+        master.stop()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
