@@ -17,8 +17,11 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>skiros2_msgs</exec_depend>
   <exec_depend>skiros2_common</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rdflib</exec_depend>
   <exec_depend>python3-owlrl-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>
 </package>

@@ -4,3 +4,6 @@ project(skiros2)
 find_package(catkin REQUIRED)
 
 catkin_package()
+
+find_package(roslaunch)
+roslaunch_add_file_check(launch)
