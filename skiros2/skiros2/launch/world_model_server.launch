@@ -24,17 +24,8 @@
   <arg name="workspace_dir" default=""/>
   <arg name="persistent" default="false"/>
 
-  <node if="$(arg debug)" name="wm" pkg="skiros2_world_model" type="world_model_server_node" respawn="true"
-        output="screen" launch-prefix="python3 -m pdb">
-    <param name="workspace_dir" value="$(arg workspace_dir)"/>
-    <param name="init_scene" value="$(arg init_scene)"/>
-    <param name="verbose" value="$(arg verbose)"/>
-    <param name="persistent" value="$(arg persistent)"/>
-    <rosparam param="reasoners_pkgs" subst_value="true">$(arg reasoners_pkgs)</rosparam>
-    <rosparam param="load_contexts" subst_value="true">$(arg load_contexts)</rosparam>
-  </node>
-  <node unless="$(arg debug)" name="wm" pkg="skiros2_world_model" type="world_model_server_node" respawn="true"
-        output="screen">
+  <node name="wm" pkg="skiros2_world_model" type="world_model_server_node" respawn="true" output="screen"
+        launch-prefix="$(eval 'python3 -m pdb' if arg('debug') else '')">
     <param name="workspace_dir" value="$(arg workspace_dir)"/>
     <param name="init_scene" value="$(arg init_scene)"/>
     <param name="verbose" value="$(arg verbose)"/>

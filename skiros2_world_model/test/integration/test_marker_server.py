@@ -8,8 +8,7 @@ after the marker was created (interactive_markers drops feedback from a new clie
 import time
 
 import pytest
-
-rospy = pytest.importorskip("rospy")
+import rospy  # noqa: E402
 import tf2_ros  # noqa: E402
 from geometry_msgs.msg import Pose  # noqa: E402
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerUpdate  # noqa: E402
@@ -17,17 +16,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerU
 import skiros2_msgs.msg as msgs  # noqa: E402
 import skiros2_msgs.srv as srvs  # noqa: E402
 from skiros2_common.core.world_element import Element  # noqa: E402
-from skiros2_common.testing import NodeProcess  # noqa: E402
-
-
-def wait_for(predicate, timeout=5.0, period=0.05):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period)
-    return predicate()
+from skiros2_common.testing import NodeProcess, wait_for  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,11 @@ world_model_server.launch (in its own namespace) and kills the node by PID.
 import os
 import signal
 import threading
-import time
 import xmlrpc.client
 
 import pytest
+
+from skiros2_common.testing import wait_for
 
 WORKSPACE_ONTOLOGY = """@prefix owl: <http://www.w3.org/2002/07/owl#> .
 @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
@@ -55,15 +56,6 @@ WRAPPER_LAUNCH = """<launch>
 
 
 # --- fixtures and helpers ------------------------------------------------------------------------------------------
-
-def wait_for(predicate, timeout=15.0, period=0.05):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period)
-    return predicate()
 
 
 class Client:

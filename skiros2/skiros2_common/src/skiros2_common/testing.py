@@ -130,3 +130,14 @@ class NodeProcess:
         code = stop_process(self.proc, timeout)
         self.log.close()
         return code
+
+
+def wait_for(predicate, timeout=15.0, period=0.05):
+    """Polls ``predicate()`` until it returns something truthy or ``timeout`` seconds pass; returns its last value."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(period)
+    return predicate()

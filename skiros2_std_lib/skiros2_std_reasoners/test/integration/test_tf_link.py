@@ -9,26 +9,15 @@ import threading
 import time
 
 import pytest
-
-rospy = pytest.importorskip("rospy")
+import rospy  # noqa: E402
 import tf2_ros  # noqa: E402
 from geometry_msgs.msg import TransformStamped  # noqa: E402
 
 import skiros2_msgs.msg as msgs  # noqa: E402
 from skiros2_common.core.world_element import Element, reasoners  # noqa: E402
-from skiros2_common.testing import NodeProcess  # noqa: E402
+from skiros2_common.testing import NodeProcess, wait_for  # noqa: E402
 from skiros2_std_reasoners import spatial_relations as sr  # noqa: E402
 from skiros2_std_reasoners.aau_spatial_reasoner import AauSpatialReasoner  # noqa: E402
-
-
-def wait_for(predicate, timeout=5.0, period=0.05):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period)
-    return predicate()
 
 
 @pytest.fixture(scope="module")
