@@ -55,7 +55,9 @@ class PrimitiveBase(SkillCore):
     def _sync_changed_elements(self, since):
         if self._wmi is None:
             return
-        for param in self._params.getElementParams().values():
+        for param in self._params._params.values():  # getElementParams() without building a dict: every tick
+            if param._data_type is not Element and not issubclass(Element, param._data_type):
+                continue
             first = param.value
             if first is None or not first.id:
                 continue

@@ -1,0 +1,242 @@
+"""Parameter grounding ("autoparametrization"): fill a skill's abstract Element parameters from the world model.
+
+Runs in the start phase of every skill node, after the blackboard values were read (reference §3.10):
+
+1. Required parameters without any value fail the start: ``Missing required parameter(s): X, Y``.
+2. *Stale values* (the fix of the original's issues #116 and #57): an Inferred Element parameter whose concrete
+   value came from the blackboard (its own default is abstract) and that makes a pre condition fail (all of
+   whose parameters are concrete) is reset to its template and grounded again. ``Robot`` is never re-grounded:
+   the robot of a task is not swapped for another one to make a condition hold.
+3. ``to_resolve`` = the non-Optional Element parameters whose first value is abstract (id number < 0).
+4. On a copy of the parameters, every pre condition writes its desired state into the abstract templates
+   (``setDesiredState``): property values, types and relation placeholders towards other parameter keys.
+5. Candidates of each key: ``wmi.resolve_elements(template)`` (type and subclasses, label, property values).
+6. The relation placeholders between parameters constrain the candidates jointly; the first combination in
+   candidate order that satisfies all of them wins (a depth-first search over the keys in parameter order,
+   ``wmi.check_relation`` answers each pair once). A relation towards an Optional abstract parameter, and
+   ontology-level (abstract) relations, are not used to choose: the pre conditions check them afterwards.
+7. The chosen elements are written into the parameters. The caller then evaluates the pre conditions.
+"""
+
+import copy
+
+import skiros2_common.tools.logger as log
+from skiros2_common.core.params import ParamHandler, ParamTypes
+from skiros2_common.core.world_element import SELF, Element
+
+__all__ = ["GroundingError", "ground", "missing_required", "stale_inferred"]
+
+_MAX_CHECKS = 20000
+_TAG = "grounding"
+
+
+class GroundingError(Exception):
+    """Grounding failed; the message names the parameters."""
+
+
+def _concrete(e):
+    return isinstance(e, Element) and e.getIdNumber() >= 0
+
+
+def missing_required(params: ParamHandler):
+    """The keys of the Required parameters that hold no value."""
+    return [k for k, p in params.items() if p.paramType == ParamTypes.Required and not p._values]
+
+
+def _all_concrete(params, keys):
+    for k in keys:
+        p = params._params.get(k)
+        if p is None:
+            return False
+        if p._data_type is Element and not (p._values and _concrete(p._values[0])):
+            return False
+    return True
+
+
+def stale_inferred(params: ParamHandler, preconditions, wmi):
+    """The Inferred Element parameters holding a blackboard value that makes a pre condition fail."""
+    candidates = set()
+    for k, p in params.items():
+        if k == "Robot" or p.paramType != ParamTypes.Inferred or p._data_type is not Element or not p._values:
+            continue
+        if not _concrete(p._values[0]):
+            continue
+        if p._default and _concrete(p._default[0]):
+            continue  # pinned by its default (specify or the task's parameters): never re-grounded
+        candidates.add(k)
+    if not candidates:
+        return []
+    stale = []
+    for c in preconditions:
+        keys = c.getKeys()
+        involved = [k for k in keys if k in candidates]
+        if not involved or not _all_concrete(params, keys):
+            continue
+        if c.evaluate(params, wmi):
+            continue
+        for k in involved:
+            if k not in stale:
+                stale.append(k)
+    return stale
+
+
+def _template_copy(element):
+    e = copy.deepcopy(element)
+    return e
+
+
+def _resolve_template(template):
+    """The template as sent to ``resolve_elements``: type, label and properties (relation placeholders name
+    parameter keys, which the world model cannot resolve)."""
+    t = Element(template.type, template.label)
+    t._properties = template._properties
+    return t
+
+
+class _RelationChecker:
+    """Answers ``subject pred object == state`` for concrete elements, each question once."""
+
+    def __init__(self, wmi):
+        self._wmi = wmi
+        self._cache = {}
+        self.checks = 0
+
+    def __call__(self, subj, pred, obj, state):
+        key = (subj.id, pred, obj.id, state)
+        answer = self._cache.get(key)
+        if answer is None:
+            self.checks += 1
+            if self.checks > _MAX_CHECKS:
+                raise GroundingError(f"grounding gave up after {_MAX_CHECKS} relation checks")
+            check = getattr(self._wmi, "check_relation", None)
+            if check is not None:
+                answer = bool(check(subj, pred, obj, state, False))
+            else:
+                answer = bool(self._wmi.get_relations(subj.id, pred, obj.id)) == state
+            self._cache[key] = answer
+        return answer
+
+
+def ground(params: ParamHandler, preconditions, wmi, label=""):
+    """Ground the abstract Element parameters of a skill node in place.
+
+    Args:
+        params: the node's parameters, blackboard values already read.
+        preconditions: the node's pre conditions (their keys are the node's keys).
+        wmi: the world model interface (``resolve_elements``, ``check_relation`` or ``get_relations``,
+            ``get_sub_classes`` for type conditions).
+        label: the skill, for log lines.
+
+    Returns:
+        The list of keys that were grounded.
+
+    Raises:
+        GroundingError: a Required parameter has no value, a template matches nothing, or no combination of
+            candidates satisfies the relations between parameters.
+    """
+    missing = missing_required(params)
+    if missing:
+        raise GroundingError("Missing required parameter(s): " + ", ".join(missing))
+    for k in stale_inferred(params, preconditions, wmi):
+        log.info(_TAG, f"{label}: {k}={params[k].value.id} does not satisfy the pre conditions any more: "
+                       "grounding it again")
+        params[k].setDefault()
+    to_resolve = []
+    for k, p in params.items():
+        if p._data_type is not Element or p.paramType == ParamTypes.Optional:
+            continue
+        if not p._values:
+            raise GroundingError(f"Can't autoparametrize param {k}: it has no value and no template")
+        if not _concrete(p._values[0]):
+            to_resolve.append(k)
+    if not to_resolve:
+        return []
+
+    # the pre conditions write their desired state into copies of the abstract templates
+    work = ParamHandler()
+    for k, p in params.items():
+        q = copy.copy(p)
+        if p._data_type is Element and p._values and not _concrete(p._values[0]):
+            q._values = [_template_copy(e) for e in p._values]
+        work[k] = q
+    for c in preconditions:
+        c.setDesiredState(work)
+
+    candidates = {}
+    for k in to_resolve:
+        template = work[k].value
+        found = [e for e in wmi.resolve_elements(_resolve_template(template)) if _concrete(e)]
+        if not found:
+            raise GroundingError(f"Can't autoparametrize param {k}: no {template.type} in the world model matches "
+                                 f"{_describe_template(template)}")
+        candidates[k] = found
+
+    # relation placeholders between parameters: (subject key, predicate, object key, desired state)
+    constraints = []
+    for k in to_resolve:
+        for r in work[k].value.getRelations():
+            if r.get("abstract"):
+                continue
+            if r["src"] == SELF and isinstance(r["dst"], str) and r["dst"] in params:
+                constraints.append((k, r["type"], r["dst"], r.get("state", True)))
+            elif r["dst"] == SELF and isinstance(r["src"], str) and r["src"] in params:
+                constraints.append((r["src"], r["type"], k, r.get("state", True)))
+    fixed = {}
+    usable = []
+    for s, pred, o, state in constraints:
+        ok = True
+        for k in (s, o):
+            if k in candidates:
+                continue
+            value = params[k].value
+            if _concrete(value):
+                fixed[k] = value
+            else:
+                ok = False  # an Optional abstract parameter: checked by the pre conditions afterwards
+        if ok:
+            usable.append((s, pred, o, state))
+
+    choice = _search(to_resolve, candidates, fixed, usable, _RelationChecker(wmi))
+    if choice is None:
+        relations = ", ".join(f"{s} {p} {o}{'' if st else ' (not)'}" for s, p, o, st in usable)
+        raise GroundingError(f"Can't autoparametrize params {', '.join(to_resolve)}: no combination of candidates "
+                             f"satisfies {relations}")
+    for k in to_resolve:
+        params[k].setValues([choice[k]])
+    log.debug(_TAG, f"MatchWm {label}:" + "".join(f"[{k}={choice[k].printState()}]" for k in to_resolve))
+    return to_resolve
+
+
+def _describe_template(template):
+    props = ", ".join(f"{p.key}={p.values}" for p in template.properties)
+    return f"'{template.label}' {props}".strip() if (template.label or props) else "(any)"
+
+
+def _search(keys, candidates, fixed, constraints, check):
+    """Depth-first search: the first assignment, in candidate order, that satisfies every constraint."""
+    by_key = {k: [] for k in keys}
+    order = {k: i for i, k in enumerate(keys)}
+    for c in constraints:
+        s, _, o, _ = c
+        last = max(order.get(s, -1), order.get(o, -1))  # check a constraint once both ends are known
+        by_key[keys[last]].append(c)
+    assignment = dict(fixed)
+
+    def value_of(k):
+        return assignment[k]
+
+    def visit(i):
+        if i == len(keys):
+            return True
+        k = keys[i]
+        for candidate in candidates[k]:
+            assignment[k] = candidate
+            if all(check(value_of(s), p, value_of(o), st) for s, p, o, st in by_key[k]):
+                if visit(i + 1):
+                    return True
+        assignment.pop(k, None)
+        return False
+
+    if not visit(0):
+        return None
+    return {k: assignment[k] for k in keys}

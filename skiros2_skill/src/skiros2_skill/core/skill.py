@@ -1,0 +1,543 @@
+"""The skill tree model: tree nodes (SkillInterface), compound skills (SkillBase), the nodes placed in a tree
+(SkillWrapper, Root, Skill).
+
+Skill libraries import from here, as they did from the original SkiROS2::
+
+    from skiros2_skill.core.skill import SkillDescription, SkillBase, SkillWrapper, State, ParamOptions, \\
+        ParamTypes, Element, Serial, SerialStar, Sequential, Selector, SelectorStar, ParallelFf, ParallelFs, NoFail
+
+A compound skill subclasses SkillBase, names its description in ``createDescription`` and builds its subtree in
+``expand(skill)`` on the node it is given::
+
+    class pick_and_place(SkillBase):
+        def createDescription(self):
+            self.setDescription(PickAndPlace(), self.__class__.__name__)
+
+        def expand(self, skill):
+            skill.setProcessor(SerialStar())
+            skill(
+                self.skill("Pick", "", remap={"Object": "Part"}),
+                self.skill("Place", "", specify={"Force": 2.0}),
+            )
+
+How trees are executed (start phase, tick phase, preemption, the blackboard) is in ``engine.py``; this module is
+the data model only.
+"""
+
+import copy
+
+import skiros2_common.core.conditions as cond
+import skiros2_common.tools.logger as log
+from skiros2_common.core.abstract_skill import ParamOptions, SkillCore, SkillDescription, State  # noqa: F401
+from skiros2_common.core.params import Param, ParamHandler, ParamTypes  # noqa: F401
+from skiros2_common.core.primitive import PrimitiveBase  # noqa: F401
+from skiros2_common.core.world_element import Element  # noqa: F401
+
+from .processors import *  # noqa: F401,F403  (the original re-exports its processors from here)
+from .processors import NoProcessor, Processor, Sequential
+
+_FINISHED = (State.Success, State.Failure)
+
+
+def normalise_skill_type(stype):
+    """The skill type as registered: ``"skiros:X"`` stays, ``":X"`` and ``"X"`` become ``"skiros:X"``.
+
+    Other prefixes (``"xyz:X"``) are kept as they are.
+    """
+    if "skiros:" in stype:
+        return stype
+    if stype.startswith(":"):
+        return "skiros" + stype
+    if ":" not in stype:
+        return "skiros:" + stype
+    return stype
+
+
+class SkillInterface(SkillCore):
+    """A node of a skill tree: children, a processor that runs them, and parameter remaps.
+
+    The node DSL: ``node(child1, child2)`` adds children and returns the node; ``addChild``, ``last``,
+    ``popChild``, ``setProcessor``, ``remap``, ``specifyParamDefault``, ``addPreCondition``, ``parent``.
+
+    Args:
+        children_processor: the processor (default Sequential, i.e. SerialStar).
+    """
+
+    def __init__(self, children_processor=None):
+        super().__init__()
+        self._children = []
+        self._parent = None
+        self._children_processor = children_processor if children_processor is not None else Sequential()
+        self._remaps = {}
+        self._remaps_version = 0
+        self._behaviour = None  # the py_trees behaviour of this node, set by the engine
+
+    # --- tree -----------------------------------------------------------------------------------
+    @property
+    def parent(self):
+        """The parent node, or None for a root."""
+        return self._parent
+
+    def setParent(self, parent):
+        self._parent = parent
+
+    def getParent(self):
+        return self._parent
+
+    @property
+    def children(self):
+        """The child nodes (the list itself)."""
+        return self._children
+
+    def hasChildren(self):
+        return bool(self._children)
+
+    def addChild(self, child, latch=False):
+        """Adds a child node (or a list of them); the node's remaps apply to it. Returns self."""
+        if isinstance(child, (list, tuple)):
+            for c in child:
+                self.addChild(c, latch)
+            return self
+        if not isinstance(child, SkillInterface):
+            raise TypeError(f"{self.printInfo()}: a child must be a skill node (SkillWrapper, Skill, ...), "
+                            f"got {child!r}")
+        child._parent = self
+        for initial_key, target_key in self._remaps.items():
+            child.remap(initial_key, target_key)
+        self._children.append(child)
+        return self
+
+    def __call__(self, *children):
+        """``node(a, b, c)`` adds the children in order and returns the node."""
+        for c in children:
+            self.addChild(c)
+        return self
+
+    def last(self):
+        """The last child."""
+        return self._children[-1]
+
+    def popChild(self):
+        """Removes and returns the last child."""
+        child = self._children.pop()
+        child._parent = None
+        return child
+
+    def clearChildren(self):
+        """Removes every child."""
+        for c in self._children:
+            c._parent = None
+        self._children = []
+
+    # --- processor ------------------------------------------------------------------------------
+    @property
+    def processor(self):
+        return self._children_processor
+
+    def setProcessor(self, processor):
+        """Sets how the children run (Serial, SerialStar, ParallelFf, NoFail(...), ...)."""
+        if not isinstance(processor, Processor):
+            raise TypeError(f"{self.printInfo()}: setProcessor needs a processor (SerialStar(), ...), got {processor!r}")
+        self._children_processor = processor
+
+    # --- parameters and conditions --------------------------------------------------------------
+    @property
+    def remaps(self):
+        """The remaps of this node: original key -> blackboard key (chains collapsed)."""
+        return dict(self._remaps)
+
+    def remap(self, initial_key, target_key):
+        """Renames the parameter ``initial_key`` to ``target_key`` on this node and its whole subtree.
+
+        The node reads and writes the blackboard under ``target_key``; conditions follow. The remap is recorded
+        and applied to children added later. Chains collapse (a->b then b->c makes a->c). Remapping onto a key
+        the node already has is refused with an error log.
+        """
+        for c in self._children:
+            c.remap(initial_key, target_key)
+        if initial_key == target_key:
+            return
+        if initial_key in self._params and target_key in self._params:
+            log.error("remap", f"{self.printInfo()}: cannot remap '{initial_key}' onto the existing parameter "
+                               f"'{target_key}'. Remap ignored.")
+            return
+        if initial_key in self._params:
+            self._params.remap(initial_key, target_key)
+            for c in (*self._pre_conditions, *self._hold_conditions, *self._post_conditions):
+                c.remap(initial_key, target_key)
+            if initial_key in self._param_options:
+                self._param_options[target_key] = self._param_options.pop(initial_key)
+        for k, v in list(self._remaps.items()):
+            if v == initial_key:
+                self._remaps[k] = target_key
+        self._remaps.setdefault(initial_key, target_key)
+        self._remaps_version += 1
+
+    def _remap_condition(self, condition):
+        for initial_key, target_key in self._remaps.items():
+            condition.remap(initial_key, target_key)
+        return condition
+
+    def addPreCondition(self, condition, modify_description=False):
+        """Adds a pre condition to this node (and, with modify_description, to its description)."""
+        self._pre_conditions.append(condition)
+        if modify_description and self._description is not None:
+            self._description.addPreCondition(condition)
+
+    def addHoldCondition(self, condition, modify_description=False):
+        self._hold_conditions.append(condition)
+        if modify_description and self._description is not None:
+            self._description.addHoldCondition(condition)
+
+    def addPostCondition(self, condition, modify_description=False):
+        self._post_conditions.append(condition)
+        if modify_description and self._description is not None:
+            self._description.addPostCondition(condition)
+
+    # --- execution (called by the engine) -------------------------------------------------------
+    def execute(self):
+        """The node's own work after its children finished; None: the children's result is the node's."""
+        return None
+
+    def tick(self):
+        """The node's own tick, after its children finished. The engine has set the state to their result."""
+        self._tick_keeper.tic()
+        state = self.execute()
+        if state is None:
+            state = self._state
+        elif not isinstance(state, State):
+            raise ValueError(f"{self.printInfo()}.execute() returned {state!r}; return None (follow the children), "
+                             "self.step(), self.success() or self.fail(msg, code)")
+        if state is not self._state:
+            self._setState(state)
+        if state in _FINISHED:
+            self.end()
+        self._tick_keeper.toc()
+        return self._state
+
+    def printInfo(self, verbose=False):
+        return f"{self._type}:{self.label}" + (("\n" + self._params.printState()) if verbose else "")
+
+
+class Skill(SkillInterface):
+    """A generic node that only runs its children with a processor (type ``:Skill``, label = the symbol)."""
+
+    def __init__(self, name, processor=None, wmi=None):
+        super().__init__(processor)
+        self._type = ":Skill"
+        self._label = name
+        self._wmi = wmi
+        self._setState(State.Idle)
+
+
+class Root(SkillInterface):
+    """The root of a task (type ``:Root``, processor Sequential). Its end progress is ("End", 1) or ("End", -1)."""
+
+    def __init__(self, name="root", wmi=None):
+        super().__init__(Sequential())
+        self._type = ":Root"
+        self._label = name
+        self._wmi = wmi
+        self._setState(State.Idle)
+
+    def execute(self):
+        if self._state == State.Success:
+            self._setProgress("End", 1)
+        elif self._state == State.Failure:
+            self._setProgress("End", -1)
+        return self._state
+
+
+def _is_generated_post(condition):
+    """The ``Has<key>`` post conditions generateDefConditions adds to implementations (export only)."""
+    return isinstance(condition, cond.ConditionGenerate) and condition.label == "Has" + condition.subject_key
+
+
+class SkillWrapper(SkillInterface):
+    """The node placed in a tree for a skill: it holds a copy of the skill's description and runs an
+    implementation instance (a PrimitiveBase or SkillBase) assigned by the instanciator at start.
+
+    Its parameters are keyed by blackboard key (remaps applied); the instance keeps the description's keys.
+    Before each call into the instance the wrapper pushes its values into it, afterwards it takes the values,
+    state and progress back.
+
+    Args:
+        ptype: the skill type, e.g. ``"skiros:Wait"``.
+        plabel: the implementation wanted (e.g. ``"wait"``), or ``""`` for any implementation.
+        instanciator: the SkillInstanciator that provides the description and, at start, an instance.
+    """
+
+    def __init__(self, ptype, plabel="", instanciator=None):
+        super().__init__(NoProcessor())
+        self._type = ptype
+        self._label = plabel
+        self._instance = None
+        self._instanciator = instanciator
+        self._impl_added = []  # (list, item) added for the current implementation class
+        self._expanded_by = None
+        self._pairs = None
+        self._pairs_key = None
+        self._setState(State.Idle)
+        if instanciator is not None:
+            instanciator.assign_description(self)
+
+    # --- identity -------------------------------------------------------------------------------
+    @property
+    def label(self):
+        """The implementation label: the assigned instance's, else the requested one ("" = any)."""
+        return self._instance.label if self._instance is not None else self._label
+
+    @label.setter
+    def label(self, label):
+        self._label = label
+
+    @property
+    def requested_label(self):
+        """The implementation asked for at construction ("" = any implementation)."""
+        return self._label
+
+    @property
+    def instanciator(self):
+        return self._instanciator
+
+    def setDescription(self, description, label=""):
+        SkillCore.setDescription(self, description, label or self._label)
+        self._impl_added = []
+        self._pairs = None
+
+    # --- instance -------------------------------------------------------------------------------
+    @property
+    def instance(self):
+        return self._instance
+
+    def hasInstance(self):
+        return self._instance is not None
+
+    def getInstance(self):
+        return self._instance
+
+    def hasIdleInstance(self):
+        return self._instance is not None and self._instance.state != State.Running
+
+    def setInstance(self, instance):
+        """Makes ``instance`` the implementation this node runs.
+
+        When the implementation class changes, the conditions and parameters the previous implementation added
+        are removed and the new one's are added: those its ``modifyDescription(node)`` adds and the pre, hold and
+        post conditions its own description adds to the skill's (keys remapped like the node's).
+        """
+        if instance is self._instance:
+            return
+        previous = self._instance
+        self._instance = instance
+        self._pairs = None
+        if previous is not None and type(previous) is type(instance):
+            return
+        self._remove_implementation_additions()
+        self._add_implementation_additions(instance)
+        if isinstance(instance, SkillBase):
+            self._children_processor = instance._children_processor
+
+    def _remove_implementation_additions(self):
+        for container, item in self._impl_added:
+            if container is self._params:
+                container.removeParam(item)
+            elif item in container:
+                container.remove(item)
+        self._impl_added = []
+
+    def _add_implementation_additions(self, instance):
+        added = []
+        lists = (self._pre_conditions, self._hold_conditions, self._post_conditions)
+        keys_before = set(self._params.keys())
+        counts_before = [len(lst) for lst in lists]
+        instance.modifyDescription(self)
+        for key in [k for k in self._params.keys() if k not in keys_before]:
+            target = self._remaps.get(key, key)
+            if target != key and target not in self._params:
+                self._params.remap(key, target)
+                key = target
+            added.append((self._params, key))
+        for lst, count in zip(lists, counts_before, strict=True):
+            for c in lst[count:]:
+                self._remap_condition(c)
+                added.append((lst, c))
+        description = instance.description
+        if description is not None:
+            theirs = (instance._pre_conditions, instance._hold_conditions, instance._post_conditions)
+            described = (description._pre_conditions, description._hold_conditions, description._post_conditions)
+            for mine, own, base in zip(lists, theirs, described, strict=True):
+                for c in own[len(base):]:
+                    if mine is self._post_conditions and _is_generated_post(c):
+                        continue
+                    c = self._remap_condition(copy.deepcopy(c))
+                    if all(k in self._params for k in c.getKeys()) and not any(c.isEqual(o) for o in mine):
+                        mine.append(c)
+                        added.append((mine, c))
+        self._impl_added = added
+
+    # --- parameter exchange with the instance ---------------------------------------------------
+    def _key_pairs(self):
+        key = (self._remaps_version, len(self._params._params), len(self._instance._params._params))
+        if self._pairs_key != key or self._pairs is None:
+            mine = self._params._params
+            self._pairs = [(k, self._remaps.get(k, k)) for k in self._instance._params._params
+                           if self._remaps.get(k, k) in mine]
+            self._pairs_key = key
+        return self._pairs
+
+    def _push(self):
+        """Wrapper values -> instance (value lists are shared, as in the original)."""
+        theirs = self._instance._params._params
+        mine = self._params._params
+        for ik, wk in self._key_pairs():
+            dst, src = theirs[ik], mine[wk]
+            if dst._data_type is src._data_type:
+                dst._values = src._values
+            else:
+                dst.setValues(list(src._values))
+
+    def _pull(self):
+        """Instance values, state and progress -> wrapper."""
+        inst = self._instance
+        theirs = inst._params._params
+        mine = self._params._params
+        for ik, wk in self._key_pairs():
+            dst, src = mine[wk], theirs[ik]
+            if dst._data_type is src._data_type:
+                dst._values = src._values
+            else:
+                dst.setValues(list(src._values))
+        if self._state is not inst._state:
+            self._setState(inst._state)
+        self._progress_code = inst._progress_code
+        self._progress_msg = inst._progress_msg
+
+    def pushParamsToInstance(self):
+        """Gives the instance this node's current values (e.g. before ``expand``)."""
+        self._push()
+
+    # --- life cycle (called by the engine) ------------------------------------------------------
+    def reset(self):
+        if self._instance is not None:
+            self._instance.reset()
+        SkillCore.reset(self)
+
+    def start(self, params=None):
+        if params is not None:
+            self.specifyParams(params, False)
+        self._time_keeper.reset()
+        self._tick_keeper.reset()
+        self._push()
+        self._instance.start()
+        self._pull()
+        return self._state
+
+    def tick(self):
+        self._tick_keeper.tic()
+        self._push()
+        inst = self._instance
+        if isinstance(inst, SkillInterface) and inst._state is not self._state:
+            inst._setState(self._state)  # a compound's instance follows its children's result
+        inst.tick()
+        self._pull()
+        self._tick_keeper.toc()
+        return self._state
+
+    def preempt(self):
+        if self._instance is None or self._state != State.Running:
+            return self._state
+        self._push()
+        self._instance.preempt()
+        self._pull()
+        return self._state
+
+    def expandInstance(self):
+        """Builds the subtree of a compound implementation on this node (``instance.expand(self)``).
+
+        Done when the node has no subtree from this implementation class yet, or always with ``expand_on_start``;
+        children added by hand (not by an expand) are kept and nothing is expanded. Returns True if it expanded.
+        """
+        inst = self._instance
+        if not isinstance(inst, SkillBase):
+            return False
+        cls = type(inst)
+        if self._expanded_by is cls and not inst.expand_on_start:
+            return False
+        if self._expanded_by is None and self._children:
+            return False
+        if self._expanded_by is not None or inst.expand_on_start:
+            self.clearChildren()
+            self._children_processor = inst._children_processor
+        self._push()
+        inst.expand(self)
+        self._expanded_by = cls
+        return True
+
+
+class SkillBase(SkillInterface):
+    """Base of compound skills: override ``createDescription`` (calling ``setDescription``) and ``expand(skill)``.
+
+    ``expand`` builds the subtree on the node it gets (not on self): ``skill.setProcessor(...)`` and
+    ``skill(self.skill(...), ...)``. ``self.params`` holds the node's current values when expand runs. A compound
+    may override ``onStart``, ``execute`` (None follows the children), ``onPreempt`` and ``onEnd``; with
+    ``self._expand_on_start = True`` the subtree is rebuilt at every start.
+    """
+
+    def __init__(self):
+        super().__init__(Sequential())
+
+    def init(self, wmi, instanciator=None):
+        """Builds the description (called once by the instanciator). Returns True."""
+        self._wmi = wmi
+        self._instanciator = instanciator
+        self.createDescription()
+        self.generateDefParams()
+        self._setState(State.Idle)
+        self.generateDefConditions()
+        self.modifyDescription(self)
+        return True
+
+    @property
+    def instanciator(self):
+        return self._instanciator
+
+    def expand(self, skill):
+        """Override: build the subtree on the node ``skill``."""
+        raise NotImplementedError(f"{self.__class__.__name__} is a SkillBase and must implement expand(skill)")
+
+    def skill(self, stype, slabel="", remap=None, specify=None, preconditions=None):
+        """A child node for ``expand``.
+
+        Args:
+            stype: a skill type (``"Pick"``, ``":Pick"`` and ``"skiros:Pick"`` are the same), or a processor
+                instance (``SerialStar()``...) for a generic node labelled with its symbol.
+            slabel: the implementation wanted, ``""`` for any.
+            remap: ``{child key: blackboard key}``.
+            specify: ``{key: value}``: value *and default* (so the blackboard does not override it).
+            preconditions: extra pre conditions of the node.
+
+        Raises:
+            KeyError: no description of that type is loaded.
+        """
+        if isinstance(stype, Processor):
+            node = self.getNode(stype)
+        elif isinstance(stype, str):
+            node = SkillWrapper(normalise_skill_type(stype), slabel, self._instanciator)
+        else:
+            raise TypeError(f"{self.__class__.__name__}.skill: expected a skill type or a processor, got {stype!r}")
+        for k, v in (remap or {}).items():
+            node.remap(k, v)
+        for k, v in (specify or {}).items():
+            node.specifyParamDefault(k, v)
+        for c in preconditions or []:
+            node.addPreCondition(c)
+        return node
+
+    def getSkill(self, stype, slabel=""):
+        """Same as ``skill(stype, slabel)``."""
+        return self.skill(stype, slabel)
+
+    def getNode(self, processor):
+        """A generic node running its children with ``processor`` (type ``:Skill``, label = its symbol)."""
+        return Skill(processor.printType(), processor, self._wmi)
