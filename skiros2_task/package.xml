@@ -16,5 +16,4 @@
   <exec_depend>skiros2_skill</exec_depend>
   <exec_depend>python3-pyperplan-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>rostest</test_depend>
 </package>

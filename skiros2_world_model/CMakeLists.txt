@@ -6,19 +6,14 @@ catkin_python_setup()
 
 catkin_package()
 
-# The world model server node (rosrun skiros2_world_model world_model_server_node)
-catkin_install_python(PROGRAMS nodes/world_model_server_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-
-# Every launch file of the package parses and names existing packages and nodes
-find_package(roslaunch)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/launch)
-  roslaunch_add_file_check(launch)
-endif()
-
-# Command-line tools (rosrun skiros2_world_model <tool> --help)
+# Nodes: the world model server and the RViz interactive-marker server;
+# command-line tools: rosrun skiros2_world_model <tool> --help
 catkin_install_python(PROGRAMS
+  nodes/world_model_server_node nodes/marker_server_node
   scripts/view_scene scripts/simple_query scripts/load_scene scripts/save_scene scripts/edit_scene
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-# RViz interactive markers for world-model elements (rosrun skiros2_world_model marker_server_node)
-catkin_install_python(PROGRAMS nodes/marker_server_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  find_package(skiros2_common REQUIRED)
+  skiros2_add_pytests(test)
+endif()

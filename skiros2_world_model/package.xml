@@ -22,6 +22,6 @@
   <exec_depend>python3-rdflib</exec_depend>
   <exec_depend>python3-owlrl-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>skiros2_common</test_depend>
 </package>

@@ -17,4 +17,5 @@
   <exec_depend>skiros2_std_reasoners</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>skiros2_common</test_depend>
 </package>

@@ -6,8 +6,11 @@ catkin_python_setup()
 
 catkin_package()
 
-# Every launch file of the package parses and names existing packages and nodes
-find_package(roslaunch)
-roslaunch_add_file_check(launch)
-
 install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
+  find_package(skiros2_common REQUIRED)
+  skiros2_add_pytests(test)
+endif()

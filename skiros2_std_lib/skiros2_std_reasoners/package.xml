@@ -19,4 +19,5 @@
   <test_depend>python3-numpy</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>skiros2_common</test_depend>
 </package>

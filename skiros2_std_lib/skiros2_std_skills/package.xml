@@ -19,4 +19,5 @@
   <exec_depend>skiros2_task</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rosbash</test_depend>
+  <test_depend>skiros2_common</test_depend>
 </package>
