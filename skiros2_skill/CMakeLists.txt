@@ -5,3 +5,8 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 
 catkin_package()
+
+# The skill manager node (rosrun skiros2_skill skill_manager_node __name:=<robot_name>)
+# and the skill command-line tool (rosrun skiros2_skill skill --help)
+catkin_install_python(PROGRAMS nodes/skill_manager_node scripts/skill
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

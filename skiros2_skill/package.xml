@@ -14,6 +14,8 @@
   <exec_depend>skiros2_common</exec_depend>
   <exec_depend>skiros2_world_model</exec_depend>
   <exec_depend>python3-py-trees-pip</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <test_depend>rosservice</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rostest</test_depend>
 </package>

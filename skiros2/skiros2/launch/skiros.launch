@@ -1,0 +1,66 @@
+<?xml version="1.0"?>
+<!-- The whole SkiROS2 system: the world model server, a skill manager (one robot) and the map->world transform.
+
+     Arguments (the original's names and defaults, except where noted):
+       libraries_list         skill libraries of the skill manager (Python packages), e.g. [skiros2_std_skills].
+       skill_list             skills to load (implementation class names), e.g. [wait].
+       memory_contexts        "<context_id> <filename>" files loaded into extra world-model contexts.
+       robot_ontology_prefix  ontology prefix of the robot individual (default skiros).
+       robot_name             the skill manager's node name and the robot individual (default test_robot).
+       deploy                 kept for compatibility (the original opened xterms when false): no effect.
+       gui                    the SkiROS2 GUI. It does not exist yet: default false and nothing is started.
+       verbose, debug         passed to the nodes (debug: python3 -m pdb, from an interactive terminal).
+       workspace_dir          folder of the user's ontologies and scenes (default skiros2/owl).
+       init_scene             scene file (*.turtle) loaded at start, relative to workspace_dir.
+       skill_mgr_on           start the skill manager (default true).
+       task_mgr_on            start the task manager. The original's default is true, but the task manager
+                              (skiros2_task, task_mgr.launch) does not exist yet: default false until it does;
+                              set it to true (and make this the default) once skiros2/launch/task_mgr.launch exists.
+       tick_rate              ticks per second of the skill manager (new; default 25). -->
+<launch>
+  <arg name="libraries_list" default="[]"/>
+  <arg name="skill_list" default="[]"/>
+  <arg name="memory_contexts" default="[]"/>
+  <arg name="robot_ontology_prefix" default="skiros"/>
+  <arg name="robot_name" default="test_robot"/>
+  <arg name="deploy" default="true"/>
+  <arg name="gui" default="false"/>
+  <arg name="verbose" default="false"/>
+  <arg name="debug" default="false"/>
+  <arg name="workspace_dir" default="$(find skiros2)/owl"/>
+  <arg name="init_scene" default=""/>
+  <arg name="skill_mgr_on" default="true"/>
+  <arg name="task_mgr_on" default="false"/>
+  <arg name="tick_rate" default="25.0"/>
+
+  <node pkg="tf2_ros" type="static_transform_publisher" name="map2world" args="0 0 0 0 0 0 1 map world"/>
+
+  <include file="$(find skiros2)/launch/world_model_server.launch">
+    <arg name="deploy" value="$(arg deploy)"/>
+    <arg name="debug" value="$(arg debug)"/>
+    <arg name="gui" value="false"/>
+    <arg name="init_scene" value="$(arg init_scene)"/>
+    <arg name="verbose" value="$(arg verbose)"/>
+    <arg name="reasoners_pkgs" value="[skiros2_std_reasoners]"/>
+    <arg name="load_contexts" value="$(arg memory_contexts)"/>
+    <arg name="workspace_dir" value="$(arg workspace_dir)"/>
+  </include>
+
+  <include if="$(arg skill_mgr_on)" file="$(find skiros2)/launch/skill_mgr.launch">
+    <arg name="deploy" value="$(arg deploy)"/>
+    <arg name="debug" value="$(arg debug)"/>
+    <arg name="robot_ontology_prefix" value="$(arg robot_ontology_prefix)"/>
+    <arg name="robot_name" value="$(arg robot_name)"/>
+    <arg name="verbose" value="$(arg verbose)"/>
+    <arg name="libraries_list" value="$(arg libraries_list)"/>
+    <arg name="skill_list" value="$(arg skill_list)"/>
+    <arg name="tick_rate" value="$(arg tick_rate)"/>
+  </include>
+
+  <!-- The task manager: only when task_mgr_on (false until skiros2_task provides task_mgr.launch). -->
+  <include if="$(arg task_mgr_on)" file="$(find skiros2)/launch/task_mgr.launch">
+    <arg name="deploy" value="$(arg deploy)"/>
+  </include>
+
+  <!-- gui: the SkiROS2 GUI host does not exist yet; nothing is started for gui:=true. -->
+</launch>

@@ -1,0 +1,246 @@
+"""The ROS side without a ROS master: progress encoding (byte-identical to genpy), SkillHolder serialization,
+the SkillManager's task handling on the in-process world model, the CLI's value parsing."""
+
+import io
+import json
+import os
+import sys
+import time
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+for _path in (os.path.join(HERE, "lib"), os.path.join(HERE, "..", "lib")):  # this folder's library, local_wmi
+    if _path not in sys.path:
+        sys.path.insert(0, _path)
+
+
+@pytest.fixture
+def local_wmi():
+    from local_wmi import LocalWorldModelInterface  # the engine tests' in-process world model (test/lib)
+
+    wmi = LocalWorldModelInterface()
+    wmi.robot = wmi.add("cora:Robot", "skiros:test_robot", {"skiros:SkillMgr": "/test_robot"})
+    return wmi
+
+
+@pytest.fixture
+def manager(local_wmi, monkeypatch):
+    """A SkillManager on the in-process world model (the skill registration's ontology calls are stubbed)."""
+    from skiros2_skill.ros.skill_manager import SkillManager
+
+    classes = []
+    local_wmi.set_default_prefix = lambda prefix: None
+    local_wmi.get_super_class = lambda cls: None
+    local_wmi.add_class = lambda cls, parent: classes.append((cls, parent)) or True
+    real_add = local_wmi.add_element
+
+    def add_element(e, context_id="scene"):
+        if e.type.startswith("skiros:") and e.label and e.getRelations(pred="skiros:hasSkill"):
+            e._id = f"skiros:Skill-{900 + len(classes)}"  # the local ontology has no classes for the test skills
+            return e
+        return real_add(e, context_id)
+
+    local_wmi.add_element = add_element
+    sm = SkillManager("skiros", "skiros:test_robot", False, wmi=local_wmi, node_name="/test_robot", tick_rate=50)
+    sm.classes = classes
+    sm.load_skills("skiros2_skill_ros_test_lib")
+    for name in ("spin", "hold", "put", "report", "bench_tree", "who_am_i", "boom"):
+        sm.add_skill(name)
+    yield sm
+    sm.shutdown(remove_skills=False)
+
+
+def holder(sm, name, **values):
+    h = sm.skills[name].copy()
+    for k, v in values.items():
+        h.ph[k].value = v
+    return h
+
+
+# --- progress encoding ---------------------------------------------------------------------------
+def test_the_progress_encoder_writes_the_bytes_genpy_writes(manager):
+    import skiros2_msgs.msg as msgs
+    from skiros2_skill.ros.progress import ProgressEncoder, RawTreeProgress, snapshot_to_msg, tree_progress
+
+    tid = manager.add_task([holder(manager, "bench_tree", Groups=2, Width=3), holder(manager, "hold")])
+    task = manager.tasks[tid]
+    encoder = ProgressEncoder("/test_robot")
+    for _ in range(4):  # before the first tick, then running; the cache of constant fields is reused
+        snapshot = task.snapshot()
+        reference = io.BytesIO()
+        snapshot_to_msg(snapshot, "/test_robot").serialize(reference)
+        assert encoder.encode_snapshot(snapshot) == reference.getvalue()
+        task.tick_once()
+        task.tick()
+    decoded = msgs.TreeProgress().deserialize(encoder.encode(task))
+    assert [p.label for p in decoded.progress][:3] == [f"task_{tid}", "bench_tree", "|ff|"]
+    assert len(decoded.progress) == 2 + 2 * 4 + 1 and decoded.progress[0].parent_id == -1
+    assert all(p.task_id == tid and p.robot == "/test_robot" for p in decoded.progress)
+    assert decoded.progress[1].state == 3 and decoded.progress[1].progress_code >= 0
+    out = io.BytesIO()
+    RawTreeProgress(b"\x00\x00\x00\x00").serialize(out)
+    assert msgs.TreeProgress().deserialize(out.getvalue()).progress == []
+    with_params = tree_progress(task, "/test_robot", with_params=True)
+    assert any(p.params for p in with_params.progress)
+
+
+def test_i16_wraps_ids_into_the_message_range():
+    from skiros2_skill.ros.progress import i16
+
+    assert [i16(x) for x in (0, 32767, -1, 32768, 65535 + 5)] == [0, 32767, -1, -32768, 4]
+
+
+# --- SkillHolder ---------------------------------------------------------------------------------
+def test_skill_holder_json_and_message_round_trip():
+    from skiros2_common.core.params import Param, ParamTypes
+    from skiros2_common.core.world_element import Element
+    from skiros2_skill.ros.utils import DeserializationError, SkillHolder, deserialize_skill, holder_from_msg
+
+    obj = Element("skiros:Product", "cup", "skiros:Product-3")
+    leaf = SkillHolder("/test_robot", "skiros:Pick", "pick", {
+        "Object": Param("Object", "what", obj, ParamTypes.Required),
+        "Force": Param("Force", "", 2.5, ParamTypes.Optional),
+        "Out": Param("Out", "", dict, ParamTypes.Optional)})
+    plan = SkillHolder("", "Processor", "Sequential", children=[leaf, SkillHolder("/test_robot", "skiros:Wait", "wait")])
+    text = plan.toJson()
+    data = json.loads(text)
+    assert set(data) == {"manager", "type", "name", "ph", "children"}
+    assert data["children"][0]["ph"]["Force"] == {"key": "Force", "description": "", "specType": 1, "type": "float",
+                                                  "values": [2.5]}
+    again = deserialize_skill(text)
+    assert again == plan and again.children[0].ph["Object"].value.id == "skiros:Product-3"
+    assert again.children[0].ph["Out"].dataType() is dict and not again.children[0].ph["Out"].values
+    assert deserialize_skill(data) == plan
+    msg = leaf.toMsg()
+    assert (msg.type, msg.name, len(msg.params)) == ("skiros:Pick", "pick", 3)
+    assert holder_from_msg(msg, "/test_robot") == leaf
+    copy = leaf.copy()
+    copy.ph["Force"].value = 9.0
+    assert leaf.ph["Force"].value == 2.5  # copies share nothing
+    with pytest.raises(DeserializationError, match="not valid JSON"):
+        deserialize_skill("{nope")
+    with pytest.raises(DeserializationError, match="lacks the field 'name'"):
+        deserialize_skill({"type": "x"})
+
+
+def test_camelize():
+    from skiros2_skill.ros.skill_manager import camelize
+
+    assert camelize("skiros2_std_skills") == "Skiros2StdSkills"
+    assert camelize("utility_primitives") == "UtilityPrimitives"
+
+
+# --- the SkillManager on the in-process world model ----------------------------------------------
+def test_manager_registers_skills_and_their_class_chain(manager):
+    assert list(manager.skills) == ["spin", "hold", "put", "report", "bench_tree", "who_am_i", "boom"]
+    assert ("skiros:Skiros2SkillRosTestLib", "skiros:Skill") in manager.classes
+    assert ("skiros:Primitives", "skiros:Skiros2SkillRosTestLib") in manager.classes
+    assert ("skiros:Spin", "skiros:Primitives") in manager.classes
+    assert ("skiros:BenchTree", "skiros:Compounds") in manager.classes
+    robot = manager.wmi.get_element(manager.robot.id)
+    assert robot.getProperty("skiros:SkillMgr").value == "/test_robot"
+
+
+def test_manager_runs_tasks_with_their_own_robot_and_blackboard(manager):
+    ends = {}
+    manager.observe_task_progress(lambda t: t.finished and ends.setdefault(t.id, t.message))
+    a = manager.add_task([holder(manager, "put", Value=3), holder(manager, "hold", Ticks=5),
+                          holder(manager, "report")], start=True)
+    b = manager.add_task([holder(manager, "hold", Ticks=2), holder(manager, "report"),
+                          holder(manager, "who_am_i")], start=True)
+    assert manager.wait_task(a, 5.0).name == "Success" and manager.wait_task(b, 5.0).name == "Success"
+    assert manager.tasks == {}
+    assert ends[a] == "End" and ends[b] == "End"
+
+
+def test_manager_preempt_pause_tick_once(manager):
+    tid = manager.add_task([holder(manager, "spin")], start=True)
+    time.sleep(0.1)
+    task = manager.tasks[tid]
+    manager.pause(tid)
+    time.sleep(0.05)
+    ticks = task.ticks
+    time.sleep(0.1)
+    assert task.ticks == ticks
+    manager.tick_once(tid)
+    time.sleep(0.1)
+    assert task.ticks == ticks + 1
+    manager.execute_task(tid)
+    time.sleep(0.1)
+    assert task.ticks > ticks + 2
+    t0 = time.monotonic()
+    assert manager.preempt_task(tid) == [tid]
+    assert time.monotonic() - t0 < 1.0 and task.state.name == "Failure" and tid not in manager.tasks
+
+
+def test_manager_refuses_bad_tasks_with_reasons(manager):
+    from skiros2_common.core.params import Param, ParamTypes
+    from skiros2_skill.ros.skill_manager import CommandError
+    from skiros2_skill.ros.utils import SkillHolder
+
+    with pytest.raises(CommandError, match="no skills to start"):
+        manager.add_task([])
+    with pytest.raises(CommandError, match="no implementation 'nothing'"):
+        manager.add_task([SkillHolder("", "skiros:Spin", "nothing")])
+    with pytest.raises(CommandError, match="'Tics' is not a parameter of skiros:Hold:hold"):
+        manager.add_task([SkillHolder("", "skiros:Hold", "hold", {"Tics": Param("Tics", "", 1, ParamTypes.Optional)})])
+    with pytest.raises(CommandError, match="takes int, got str"):
+        manager.add_task([SkillHolder("", "skiros:Hold", "hold", {"Ticks": Param("Ticks", "", "x", ParamTypes.Optional)})])
+    with pytest.raises(CommandError, match="no task 31000"):
+        manager.preempt_task(31000)
+
+
+def test_manager_survives_an_exception_and_releases_node_ids(manager):
+    from skiros2_common.core.abstract_skill import SkillCore
+
+    tid = manager.add_task([holder(manager, "boom")], start=True)
+    assert manager.wait_task(tid, 5.0).name == "Failure"
+    before = len(SkillCore.gen_id._used)
+    for _ in range(5):
+        t = manager.add_task([holder(manager, "bench_tree", Groups=2, Width=2, Ticks=1)], start=True)
+        assert manager.wait_task(t, 5.0).name == "Success"
+    assert len(SkillCore.gen_id._used) <= before + 5  # only the task ids (roots) are kept for a while
+
+
+# --- CLI value parsing ---------------------------------------------------------------------------
+class _FakeWmi:
+    def __init__(self, elements):
+        self.elements = {e.id: e for e in elements}
+
+    def get_element(self, eid):
+        return self.elements[eid]
+
+    def resolve_elements(self, template):
+        return [e for e in self.elements.values() if e.label == template.label]
+
+
+def test_cli_parses_values_by_type():
+    from skiros2_common.core.params import Param, ParamTypes
+    from skiros2_common.core.world_element import Element
+    from skiros2_skill.ros.cli import UsageError, build_params, parse_value
+    from skiros2_skill.ros.utils import SkillHolder
+
+    cup = Element("skiros:Product", "cup", "skiros:Product-3")
+    wmi = _FakeWmi([cup, Element("skiros:Product", "twin", "skiros:Product-4"),
+                    Element("skiros:Product", "twin", "skiros:Product-5")])
+    h = SkillHolder("/r", "skiros:Typed", "typed", {
+        "F": Param("F", "", 1.0, ParamTypes.Required), "I": Param("I", "", 1, ParamTypes.Optional),
+        "B": Param("B", "", False, ParamTypes.Optional), "S": Param("S", "", "", ParamTypes.Optional),
+        "D": Param("D", "", dict, ParamTypes.Optional), "L": Param("L", "", list, ParamTypes.Optional),
+        "E": Param("E", "", Element("skiros:Product"), ParamTypes.Required)})
+    params = build_params(h, ["F=2", "I=-4", "B=On", "S=a=b", 'D={"x": [1]}', "L=[1, 'two']", "E=skiros:Product-3"],
+                          lambda: wmi)
+    assert [params[k].value for k in "FIBSDL"] == [2.0, -4, True, "a=b", {"x": [1]}, [1, "two"]]
+    assert params["E"].value is cup
+    assert parse_value(h.ph["E"], "cup", lambda: wmi) is cup
+    assert parse_value(h.ph["E"], "skiros:Product-9", lambda: None).id == "skiros:Product-9"  # no world model
+    for text, message in [("twin", "several skiros:Product are labelled 'twin'"), ("mug", "no skiros:Product labelled"),
+                          ("skiros:Product-9", "no element 'skiros:Product-9'")]:
+        with pytest.raises(UsageError, match=message):
+            parse_value(h.ph["E"], text, lambda t=text: _FakeWmi([cup]) if "9" in t else wmi)
+    for key, text in [("F", "x"), ("I", "1.5"), ("B", "maybe"), ("D", "[1]"), ("L", "{")]:
+        with pytest.raises(UsageError, match=f"{key}: '"):
+            parse_value(h.ph[key], text, lambda: wmi)
+    with pytest.raises(UsageError, match="'Z' is not a parameter of typed"):
+        build_params(h, ["Z=1"], lambda: wmi)
