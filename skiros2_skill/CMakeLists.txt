@@ -10,3 +10,8 @@ catkin_package()
 # and the skill command-line tool (rosrun skiros2_skill skill --help)
 catkin_install_python(PROGRAMS nodes/skill_manager_node scripts/skill
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(skiros2_common REQUIRED)
+  skiros2_add_pytests(test)
+endif()

@@ -17,5 +17,5 @@
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rosservice</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>rostest</test_depend>
+  <test_depend>skiros2_common</test_depend>
 </package>

@@ -16,7 +16,9 @@
        task_mgr_on            start the task manager. The original's default is true, but the task manager
                               (skiros2_task, task_mgr.launch) does not exist yet: default false until it does;
                               set it to true (and make this the default) once skiros2/launch/task_mgr.launch exists.
-       tick_rate              ticks per second of the skill manager (new; default 25). -->
+       tick_rate              ticks per second of the skill manager (new; default 25).
+       markers                RViz interactive markers for the world-model elements with a pose, which write
+                              dragged poses back to the world model (new; default true). -->
 <launch>
   <arg name="libraries_list" default="[]"/>
   <arg name="skill_list" default="[]"/>
@@ -32,6 +34,7 @@
   <arg name="skill_mgr_on" default="true"/>
   <arg name="task_mgr_on" default="false"/>
   <arg name="tick_rate" default="25.0"/>
+  <arg name="markers" default="true"/>
 
   <node pkg="tf2_ros" type="static_transform_publisher" name="map2world" args="0 0 0 0 0 0 1 map world"/>
 
@@ -61,6 +64,9 @@
   <include if="$(arg task_mgr_on)" file="$(find skiros2)/launch/task_mgr.launch">
     <arg name="deploy" value="$(arg deploy)"/>
   </include>
+
+  <node if="$(arg markers)" name="wm_markers" pkg="skiros2_world_model" type="marker_server_node" respawn="true"
+        output="screen"/>
 
   <!-- gui: the SkiROS2 GUI host does not exist yet; nothing is started for gui:=true. -->
 </launch>
