@@ -9,7 +9,8 @@ Usage: test.sh [--help] [PYTEST_ARGS...]
 Sets up the workspace (skiros2/skiros2/scripts/setup.sh: apt packages, venv, catkin build),
 runs `ruff check` and then pytest over every package (unit tests without ROS, integration tests
 that start their own roscore and nodes on free ports). Exits non-zero when anything fails.
-Extra arguments go to pytest, e.g. `test.sh -k world_model -x`.
+Tests run in SKIROS2_TEST_WORKERS parallel processes (default 2; one test file per process, each
+process with its own roscore). Extra arguments go to pytest, e.g. `test.sh -k world_model -x`.
 TXT
 }
 case "${1:-}" in -h|--help) usage; exit 0 ;; esac
@@ -28,7 +29,12 @@ echo "[skiros2 test] pytest"
 export ROS_HOME="${ROS_HOME_FOR_TESTS:-$SKIROS2_WS/test_ros_home}"
 mkdir -p "$ROS_HOME"
 set +e
-python3 -m pytest "$@"
+workers=${SKIROS2_TEST_WORKERS:-2}
+if [ "$workers" -gt 1 ]; then
+    python3 -m pytest -n "$workers" --dist loadfile "$@"
+else
+    python3 -m pytest "$@"
+fi
 rc=$?
 set -e
 if [ "$rc" = 5 ]; then
