@@ -52,25 +52,12 @@ class Node:
         self.starts = 0
 
     def start(self, services=(), timeout=60.0):
-        import rospy
-
         from skiros2_common.testing import NodeProcess
 
         self.starts += 1
         log = os.path.join(self.log_dir, f"{self.name.strip('/')}{self.starts}.log")
         self.proc = NodeProcess(self.cmd, child_env(self.master), log).start()
-        deadline = time.monotonic() + timeout
-        for service in services:
-            while True:
-                if not self.proc.alive():
-                    raise RuntimeError(f"{self.name} exited:\n{self.proc.output()[-4000:]}")
-                try:
-                    rospy.wait_for_service(service, 0.5)
-                    break
-                except rospy.ROSException:
-                    if time.monotonic() > deadline:
-                        raise RuntimeError(f"{self.name} did not offer {service}:\n{self.proc.output()[-4000:]}"
-                                           ) from None
+        self.proc.wait_for_services(services, timeout)
         return self
 
     def output(self):
@@ -166,13 +153,9 @@ class Monitor:
 
 
 def until(predicate, timeout=5.0, period=0.02):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period)
-    return predicate()
+    from skiros2_common.testing import wait_for
+
+    return wait_for(predicate, timeout, period)
 
 
 @pytest.fixture(scope="session")

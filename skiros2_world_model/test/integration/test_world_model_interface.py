@@ -11,9 +11,7 @@ import time
 
 import pytest
 
-SERVER_NODE = os.path.join(os.path.dirname(__file__), "..", "..", "nodes", "world_model_server_node")
-pytestmark = pytest.mark.skipif(not os.path.exists(SERVER_NODE),
-                                reason="the world model server node (skiros2_world_model/nodes) is not there")
+from skiros2_common.testing import wait_for
 
 TOOLS = ["view_scene", "simple_query", "load_scene", "save_scene", "edit_scene"]
 
@@ -29,24 +27,17 @@ class Server:
         self.starts = 0
 
     def start(self, timeout=60.0):
-        import rospy
-
-        from skiros2_common.testing import NodeProcess
+        from skiros2_common.testing import NodeProcess, clear_private_params
 
         self.starts += 1
         # private parameters of earlier test modules' /wm nodes stay on the session's parameter server
-        if rospy.has_param("/wm"):
-            rospy.delete_param("/wm")
+        clear_private_params("/wm")
         cmd = ["rosrun", "skiros2_world_model", "world_model_server_node", "__name:=wm",
                f"_workspace_dir:={self.workspace}", "_verbose:=false", "_journal:=true",
                f"_journal_dir:={os.path.join(self.log_dir, 'journal')}", "_reasoners_pkgs:=[]"]
         self.proc = NodeProcess(cmd, dict(self.master.env), os.path.join(self.log_dir, f"wm{self.starts}.log")).start()
-        deadline = time.monotonic() + timeout
-        for name in ("/wm/get", "/wm/modify", "/wm/ontology/modify", "/wm/scene/query_relations"):
-            try:
-                rospy.wait_for_service(name, max(deadline - time.monotonic(), 0.1))
-            except rospy.ROSException:
-                raise RuntimeError(f"world model server did not offer {name}:\n{self.proc.output()[-3000:]}") from None
+        self.proc.wait_for_services(["/wm/get", "/wm/modify", "/wm/ontology/modify", "/wm/scene/query_relations"],
+                                    timeout)
         return self
 
     def stop(self):
@@ -92,13 +83,7 @@ def _product(label, **props):
 
 
 def _until(predicate, timeout=5.0, period=0.01):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period)
-    return predicate()
+    return wait_for(predicate, timeout, period)
 
 
 def _tool(name, *args, env=None, timeout=60):

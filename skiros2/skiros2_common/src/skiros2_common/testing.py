@@ -124,12 +124,42 @@ class NodeProcess:
         with open(self.log_path) as f:
             return f.read()
 
+    def wait_for_services(self, services, timeout=60.0):
+        """Waits until the node offers every service (this process must be a ROS node).
+
+        Raises:
+            RuntimeError: the node exited, or a service did not appear in time; with the node's last output.
+        """
+        import rospy
+
+        deadline = time.monotonic() + timeout
+        for service in services:
+            while True:
+                if not self.alive():
+                    raise RuntimeError(f"{self.cmd[0:4]} exited with {self.proc.returncode}:\n{self.output()[-4000:]}")
+                try:
+                    rospy.wait_for_service(service, 0.5)
+                    break
+                except rospy.ROSException:
+                    if time.monotonic() > deadline:
+                        raise RuntimeError(f"{self.cmd[0:4]} did not offer {service} within {timeout} s:\n"
+                                           f"{self.output()[-4000:]}") from None
+        return self
+
     def stop(self, timeout=10.0):
         if self.proc is None:
             return None
         code = stop_process(self.proc, timeout)
         self.log.close()
         return code
+
+
+def clear_private_params(node_name):
+    """Deletes the private parameters an earlier node of this name left on the parameter server."""
+    import rospy
+
+    if rospy.has_param(node_name):
+        rospy.delete_param(node_name)
 
 
 def wait_for(predicate, timeout=15.0, period=0.05):

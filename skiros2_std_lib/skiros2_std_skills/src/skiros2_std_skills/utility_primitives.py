@@ -248,14 +248,8 @@ def _move_object(skill):
     return start, target, obj
 
 
-class wm_move_object(PrimitiveBase):
-    """Re-points the object's spatial parent relation to TargetLocation (StartLocation when unset).
-
-    The object's relations of ``skiros:spatiallyRelated`` (and sub-properties) towards it are replaced by
-    ``TargetLocation Relation Object``; StartLocation gets ``skiros:ContainerState`` Empty, the target Full.
-    The changed elements are written back through the params (the primitive's auto-sync after the tick).
-    ``onEnd`` unsets StartLocation, so that the next run grounds it again.
-    """
+class _WmMoveObjectBase(PrimitiveBase):
+    """What the two WmMoveObject implementations share (it has subclasses, so the loader never registers it)."""
 
     def createDescription(self):
         self.setDescription(WmMoveObject(), self.__class__.__name__)
@@ -263,6 +257,16 @@ class wm_move_object(PrimitiveBase):
     def onEnd(self):
         self.params["StartLocation"].unset()
         return True
+
+
+class wm_move_object(_WmMoveObjectBase):
+    """Re-points the object's spatial parent relation to TargetLocation (StartLocation when unset).
+
+    The object's relations of ``skiros:spatiallyRelated`` (and sub-properties) towards it are replaced by
+    ``TargetLocation Relation Object``; StartLocation gets ``skiros:ContainerState`` Empty, the target Full.
+    The changed elements are written back through the params (the primitive's auto-sync after the tick).
+    ``onEnd`` unsets StartLocation, so that the next run grounds it again.
+    """
 
     def execute(self):
         moved = _move_object(self)
@@ -272,7 +276,7 @@ class wm_move_object(PrimitiveBase):
         return self.success(f"{obj.id} moved from {start.id if start is not None else '?'} to {target.id}.")
 
 
-class wm_move_and_transform_object(PrimitiveBase):
+class wm_move_and_transform_object(_WmMoveObjectBase):
     """``wm_move_object``, and the object's pose re-expressed in the target's frame.
 
     The object's pose (``skiros:Position*``/``Orientation*`` in ``skiros:BaseFrameId``) is transformed into
@@ -281,13 +285,6 @@ class wm_move_and_transform_object(PrimitiveBase):
     ``map``, is a root), and ``BaseFrameId`` becomes the target's frame. An object without a pose only gets
     the new ``BaseFrameId``. Fails when the two frames have no common root in the world model.
     """
-
-    def createDescription(self):
-        self.setDescription(WmMoveObject(), self.__class__.__name__)
-
-    def onEnd(self):
-        self.params["StartLocation"].unset()
-        return True
 
     def execute(self):
         moved = _move_object(self)

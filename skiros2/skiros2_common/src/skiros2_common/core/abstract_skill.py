@@ -30,7 +30,12 @@ class SkillDescription:
     """
 
     def __init__(self):
-        self._type = "skiros:" + self.__class__.__name__
+        self._init_description("skiros:" + self.__class__.__name__)
+        self.createDescription()
+        self.generateDefParams()
+
+    def _init_description(self, skill_type):
+        self._type = skill_type
         self._label = ""
         self._params = ParamHandler()
         self._pre_conditions = []
@@ -39,8 +44,6 @@ class SkillDescription:
         self._param_options = {}
         self._available_for_planning = True
         self._wmi = None
-        self.createDescription()
-        self.generateDefParams()
 
     # --- identity -------------------------------------------------------------------------------
     @property
@@ -222,16 +225,8 @@ class SkillCore(SkillDescription):
 
     def __init__(self):
         self._id = SkillCore.gen_id.getId()
-        self._type = ""
-        self._label = ""
-        self._params = ParamHandler()
-        self._pre_conditions = []
-        self._hold_conditions = []
-        self._post_conditions = []
-        self._param_options = {}
-        self._available_for_planning = True
+        self._init_description("")
         self._description = None
-        self._wmi = None
         self._instanciator = None
         self._state = State.Uninitialized
         self._state_change = threading.Condition()

@@ -119,9 +119,8 @@ def warn(tag, msg, *args):
     _emit(logging.WARNING, tag, msg, args)
 
 
-def warning(tag, msg, *args):
-    """Alias of :func:`warn`."""
-    _emit(logging.WARNING, tag, msg, args)
+warning = warn
+"""Alias of :func:`warn`."""
 
 
 def error(tag, msg, *args):
