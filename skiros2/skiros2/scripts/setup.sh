@@ -50,6 +50,11 @@ src=$(cd "$pkg_dir/../.." && pwd)
 export SKIROS2_HOME=${SKIROS2_HOME:-$HOME/.cache/skiros2}
 checkout_id=$(printf '%s' "$src" | sha256sum | cut -c1-10)
 export SKIROS2_WS=${SKIROS2_WS:-$SKIROS2_HOME/ws-$checkout_id}
+# A SKIROS2_WS exported by the environment file of another checkout belongs to that checkout.
+if [ -f "$SKIROS2_WS/env.sh" ] && ! grep -qF "export SKIROS2_SRC=\"$src\"" "$SKIROS2_WS/env.sh"; then
+    say "SKIROS2_WS=$SKIROS2_WS is another checkout's build folder; using this checkout's own"
+    export SKIROS2_WS=$SKIROS2_HOME/ws-$checkout_id
+fi
 venv=$SKIROS2_HOME/venv
 mkdir -p "$SKIROS2_HOME" "$SKIROS2_WS"
 log=$SKIROS2_WS/setup.log
