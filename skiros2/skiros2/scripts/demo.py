@@ -6,6 +6,7 @@ port and is stopped at the end; pass --keep to leave it running until Ctrl-C.
 
 import argparse
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -99,6 +100,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--keep", action="store_true", help="leave everything running until Ctrl-C")
     args = parser.parse_args()
+    # SIGTERM (kill, timeout) stops the demo like Ctrl-C: everything it started is stopped.
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     logs = tempfile.mkdtemp(prefix="skiros2_demo_")
     master = RosMaster(os.path.join(logs, "ros_home")).start()
     started = []
