@@ -1,95 +1,15 @@
 """Fixtures of the skiros2_std_skills tests.
 
 - ``count_server``: starts the package's ``count_action_server`` node (actionlib/Test) on a fresh action name;
-- ``world_model``: the real world model server node (one per test module) and a WorldModelInterface to it;
-- ``fake_world_model``: a test double of the world model interface for the unit tests of the wm_* primitives
-  (a dict of element copies by id, so a test sees exactly what a primitive wrote).
+- ``world_model``: the real world model server node (one per test module) and a WorldModelInterface to it.
 """
 
-import copy
 import itertools
 import os
 import threading
 import time
 
 import pytest
-
-_REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
-WM_NODE = os.path.join(_REPO, "skiros2_world_model", "nodes", "world_model_server_node")
-
-
-class FakeWorldModel:
-    """Stores copies of elements by id; records every call as ``(name, *args)``.
-
-    Args:
-        sub_properties: ``{property: [its sub properties]}`` (``get_sub_properties`` adds the property itself);
-            by default skiros:contain and skiros:on are the spatial relations, as in the base ontology.
-        refuse_updates: ``update_element``/``update_element_properties`` answer -1 (a failing server).
-    """
-
-    def __init__(self, sub_properties=None, refuse_updates=False):
-        self.store = {}
-        if sub_properties is None:
-            sub_properties = {"skiros:spatiallyRelated": ["skiros:contain", "skiros:on"]}
-        self.sub_properties = dict(sub_properties)
-        self.refuse_updates = refuse_updates
-        self.calls = []
-        self._next = 0
-
-    def calls_of(self, name):
-        return [c[1:] for c in self.calls if c[0] == name]
-
-    def put(self, element):
-        """Adds ``element`` (gives it an id when it has none); returns it."""
-        if not element.id:
-            element.setUri(self._next)
-            self._next += 1
-        self.store[element.id] = copy.deepcopy(element)
-        return element
-
-    def stored(self, eid):
-        return self.store[eid]
-
-    # --- the interface ----------------------------------------------------------------------------
-    def is_scene_element(self, eid):
-        return isinstance(eid, str) and "-" in eid[1:]
-
-    def get_element(self, eid):
-        self.calls.append(("get_element", eid))
-        if eid not in self.store:
-            raise KeyError(f"no element {eid}")
-        return copy.deepcopy(self.store[eid])
-
-    def get_sub_properties(self, prop, recursive=True):
-        self.calls.append(("get_sub_properties", prop))
-        return [prop] + list(self.sub_properties.get(prop, []))
-
-    def update_element(self, element, *args):
-        self.calls.append(("update_element", element.id))
-        if self.refuse_updates or element.id not in self.store:
-            return -1
-        self.store[element.id] = copy.deepcopy(element)
-        return element.id
-
-    def update_element_properties(self, element, reasoner=""):
-        self.calls.append(("update_element_properties", element.id))
-        if self.refuse_updates or element.id not in self.store:
-            return -1
-        stored = self.store[element.id]
-        for prop in element.properties:
-            stored.setProperty(prop.key, list(prop.values))
-        return element.id
-
-    def add_element(self, element, context_id="scene"):
-        self.calls.append(("add_element", element))
-        return self.put(copy.deepcopy(element))
-
-
-@pytest.fixture
-def fake_world_model():
-    """The FakeWorldModel class (construct it with the options a test needs)."""
-    return FakeWorldModel
-
 
 # --- the count_action_server node ------------------------------------------------------------------------
 _names = itertools.count()
@@ -163,8 +83,6 @@ def count_server(ros_node, start_node):
 @pytest.fixture(scope="module")
 def world_model(ros_node, tmp_path_factory):
     """A WorldModelInterface to a world model server started for this test module (an empty scene)."""
-    if not os.path.exists(WM_NODE):
-        pytest.skip("the world model server node (skiros2_world_model/nodes/world_model_server_node) is not there")
     import rospy
 
     from skiros2_common.testing import NodeProcess

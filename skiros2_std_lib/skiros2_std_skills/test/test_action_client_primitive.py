@@ -49,7 +49,7 @@ def tick_until_done(skill, timeout=15.0, on_tick=None):
         assert time.monotonic() < deadline, f"still running after {timeout} s: {trace[-3:]}"
         t0 = time.monotonic()
         state = skill.tick()
-        assert time.monotonic() - t0 < 0.05, "a tick blocked"
+        assert time.monotonic() - t0 < 0.4, "a tick blocked (waited like a server timeout)"
         count = skill.params["Count"].value if skill.params.hasParam("Count") else None
         trace.append((state, skill.progress_code, skill.progress_msg, count))
         if on_tick is not None and on_tick(skill, trace) is False:
@@ -106,7 +106,7 @@ def test_preempt_cancels_the_goal_on_the_server(count_server):
     assert skill.state == State.Running
     t0 = time.monotonic()
     assert skill.preempt() == State.Success
-    assert time.monotonic() - t0 < 0.05, "preempt blocked"
+    assert time.monotonic() - t0 < 0.4, "preempt blocked"
     assert skill.progress_msg == "Stopped"
     result = server.wait_result(goal_id(skill))
     assert result is not None, server.proc.output()

@@ -133,6 +133,189 @@ def test_wm_move_and_transform_object(world_model):
     np.testing.assert_allclose(orientation, [0.0, 0.0, -math.sin(yaw / 2), math.cos(yaw / 2)], atol=1e-6)
 
 
+# --- the wm_* primitives on the real world model: the details (unit behaviours of each primitive) -----------
+def _set_pose(wm, eid, xyz, quat, base):
+    """Writes a pose (position, quaternion x y z w, in ``base``) and FrameId = id to the stored element."""
+    e = wm.get_element(eid)
+    for axis, v in zip("XYZ", xyz, strict=True):
+        e.setProperty("skiros:Position" + axis, float(v))
+    for axis, v in zip("XYZW", quat, strict=True):
+        e.setProperty("skiros:Orientation" + axis, float(v))
+    e.setProperty("skiros:BaseFrameId", base)
+    e.setProperty("skiros:FrameId", eid)
+    assert wm.update_element_properties(e) == eid
+
+
+def _move_scene(wm, tag):
+    """_boxes, plus relations a move keeps: the object's own (obj skiros:hasA handle: the object is the subject)
+    and a non-spatial one towards it (robot skiros:at obj). In the ontology the spatial relations (sub-properties
+    of skiros:spatiallyRelated) are skiros:contain and skiros:hasA."""
+    start, target, obj, other = _boxes(wm, tag)
+    handle = add(wm, "sumo:Object", f"handle_{tag}", parent=obj.id, relation="skiros:hasA")
+    robot = add(wm, "cora:Robot", f"robot_{tag}")
+    assert wm.set_relation(robot.id, "skiros:at", obj.id)
+    return start, target, obj, other, (handle, robot)
+
+
+def _places(wm, tag):
+    robot = add(wm, "cora:Robot", f"robot_{tag}")
+    a = add(wm, "skiros:Location", f"a_{tag}")
+    b = add(wm, "skiros:Location", f"b_{tag}")
+    return robot, a, b
+
+
+def test_wm_set_relation_sets_on_both_elements_and_writes_both(world_model):
+    wm = world_model
+    robot, a, b = _places(wm, "both")
+    assert wm.set_relation(robot.id, "skiros:at", a.id)
+    skill = make(up.wm_set_relation, wm, Src=wm.get_element(robot.id), Relation="skiros:at",
+                 Dst=wm.get_element(b.id))
+    assert run(skill) == State.Success, skill.progress_msg
+    assert skill.progress_msg == f"{robot.id} skiros:at {b.id}"
+    stored_robot, stored_b = wm.get_element(robot.id), wm.get_element(b.id)
+    assert stored_robot.hasRelation(SELF, "skiros:at", b.id)
+    assert not stored_robot.hasRelation(SELF, "skiros:at", a.id)  # setRelation replaces (functional)
+    assert stored_b.hasRelation(robot.id, "skiros:at", SELF)  # Dst's side, as the server stores it
+    assert not wm.get_element(a.id).hasRelation(robot.id, "skiros:at", SELF)
+    assert related(wm, robot.id, "skiros:at", b.id) and not related(wm, robot.id, "skiros:at", a.id)
+
+
+def test_wm_set_relation_false_removes_it(world_model):
+    wm = world_model
+    robot, a, _ = _places(wm, "remove")
+    assert wm.set_relation(robot.id, "skiros:at", a.id)
+    skill = make(up.wm_set_relation, wm, Src=wm.get_element(robot.id), Relation="skiros:at",
+                 Dst=wm.get_element(a.id), RelationState=False)
+    assert run(skill) == State.Success, skill.progress_msg
+    assert skill.progress_msg.endswith("removed")
+    assert not wm.get_element(robot.id).getRelations(pred="skiros:at")
+    assert not wm.get_element(a.id).getRelations(pred="skiros:at")
+    assert related(wm, SCENE, "skiros:contain", robot.id)  # other relations untouched
+
+
+def test_wm_set_relation_fails_when_src_is_dst(world_model):
+    wm = world_model
+    robot, _, _ = _places(wm, "self")
+    before = wm.get_element(robot.id).getRelations()
+    skill = make(up.wm_set_relation, wm, Src=wm.get_element(robot.id), Relation="skiros:at",
+                 Dst=wm.get_element(robot.id))
+    assert run(skill) == State.Failure
+    assert skill.progress_code == -1 and "same element" in skill.progress_msg
+    assert wm.get_element(robot.id).getRelations() == before  # nothing written
+    assert not related(wm, robot.id, "skiros:at", robot.id)
+
+
+@pytest.mark.parametrize("case", ["unknown_dst", "unknown_predicate"])
+def test_wm_set_relation_reports_a_refused_update(world_model, case):
+    """The server refuses the write (a relation to an element that does not exist / an unknown predicate):
+    the skill fails, says the world model refused, and the stored world is unchanged."""
+    wm = world_model
+    robot, a, _ = _places(wm, f"refused_{case}")
+    if case == "unknown_dst":
+        dst, relation = Element("skiros:Location", "ghost", "skiros:Location-987654"), "skiros:at"
+        assert not wm.get_relations("", "", dst.id)
+    else:
+        dst, relation = wm.get_element(a.id), "skiros:noSuchPredicate"
+    skill = make(up.wm_set_relation, wm, Src=wm.get_element(robot.id), Relation=relation, Dst=dst)
+    try:
+        state = run(skill)
+    finally:  # whatever the skill does with it, the server stored nothing
+        assert not wm.get_element(robot.id).getRelations(pred=relation)
+        assert not wm.get_element(a.id).getRelations(pred=relation)
+    assert state == State.Failure
+    assert skill.progress_code < 0 and "refused" in skill.progress_msg
+
+
+def test_wm_set_properties_sets_each_pair(world_model):
+    wm = world_model
+    _, a, _ = _places(wm, "props")
+    relations_before = wm.get_element(a.id).getRelations()
+    skill = make(up.wm_set_properties, wm, Src=wm.get_element(a.id),
+                 Properties={"skiros:ContainerState": "Full", "skiros:SizeX": 0.5})
+    assert run(skill) == State.Success, skill.progress_msg
+    stored = wm.get_element(a.id)
+    assert stored.getProperty("skiros:ContainerState").value == "Full"
+    assert stored.getProperty("skiros:SizeX").value == pytest.approx(0.5)
+    assert stored.getRelations() == relations_before  # a properties-only write: relations untouched
+    assert related(wm, SCENE, "skiros:contain", a.id)
+
+
+@pytest.mark.parametrize("cls", [up.wm_move_object, up.wm_move_and_transform_object])
+def test_wm_move_object_repoints_the_spatial_parent(world_model, cls):
+    wm = world_model
+    start, target, obj, other, (handle, robot) = _move_scene(wm, f"repoint_{cls.__name__}")
+    skill = make(cls, wm, StartLocation=wm.get_element(start.id), TargetLocation=wm.get_element(target.id),
+                 Object=wm.get_element(obj.id))
+    assert run(skill) == State.Success, skill.progress_msg
+    assert skill.progress_msg.startswith(f"{obj.id} moved from {start.id} to {target.id}")
+    # written back by the primitive's auto-sync after the tick: the server has the new world
+    stored_obj, stored_start, stored_target = (wm.get_element(e.id) for e in (obj, start, target))
+    assert stored_obj.getRelations(pred="skiros:contain") == [
+        {"src": target.id, "type": "skiros:contain", "dst": SELF, "state": True, "abstract": False}]
+    assert stored_obj.hasRelation(SELF, "skiros:hasA", handle.id)  # the object's own relations are kept
+    assert stored_obj.hasRelation(robot.id, "skiros:at", SELF)  # non-spatial relations towards it are kept
+    assert stored_start.getProperty("skiros:ContainerState").value == "Empty"
+    assert stored_target.getProperty("skiros:ContainerState").value == "Full"
+    # the locations agree with the object
+    assert not stored_start.hasRelation(SELF, "skiros:contain", obj.id)
+    assert stored_start.hasRelation(SELF, "skiros:contain", other.id)  # the other starter stays in the start box
+    assert stored_target.hasRelation(SELF, "skiros:contain", obj.id)
+    assert not related(wm, start.id, "skiros:contain", obj.id) and related(wm, target.id, "skiros:contain", obj.id)
+    # onEnd unsets StartLocation so that it is grounded again next time
+    assert not skill.params["StartLocation"].isSpecified()
+
+
+def test_wm_move_object_without_target_goes_back_to_start(world_model):
+    wm = world_model
+    start, _, obj, _, _ = _move_scene(wm, "back")
+    # a Relation other than the default (skiros:hasA: the other spatial relation of the ontology)
+    skill = make(up.wm_move_object, wm, StartLocation=wm.get_element(start.id), Object=wm.get_element(obj.id),
+                 Relation="skiros:hasA")
+    assert run(skill) == State.Success, skill.progress_msg
+    stored = wm.get_element(obj.id)
+    assert stored.hasRelation(start.id, "skiros:hasA", SELF) and not stored.getRelations(pred="skiros:contain")
+    assert related(wm, start.id, "skiros:hasA", obj.id) and not related(wm, start.id, "skiros:contain", obj.id)
+    assert wm.get_element(start.id).getProperty("skiros:ContainerState").value == "Full"
+
+
+def test_wm_move_object_without_locations_fails(world_model):
+    wm = world_model
+    start, _, obj, _, _ = _move_scene(wm, "nowhere")
+    skill = make(up.wm_move_object, wm, Object=wm.get_element(obj.id))
+    assert run(skill) == State.Failure and "Neither TargetLocation nor StartLocation" in skill.progress_msg
+    assert related(wm, start.id, "skiros:contain", obj.id)  # nothing moved
+
+
+def test_wm_move_and_transform_without_pose_only_rebases(world_model):
+    wm = world_model
+    start, target, obj, _, _ = _move_scene(wm, "rebase")
+    t = wm.get_element(target.id)
+    t.setProperty("skiros:FrameId", target.id)
+    wm.update_element_properties(t)
+    skill = make(up.wm_move_and_transform_object, wm, StartLocation=wm.get_element(start.id),
+                 TargetLocation=wm.get_element(target.id), Object=wm.get_element(obj.id))
+    assert run(skill) == State.Success, skill.progress_msg
+    stored = wm.get_element(obj.id)
+    assert stored.getProperty("skiros:BaseFrameId").value == target.id
+    assert not stored.hasProperty("skiros:PositionX") or stored.getProperty("skiros:PositionX").value is None
+    assert related(wm, target.id, "skiros:contain", obj.id)
+
+
+def test_wm_move_and_transform_fails_without_a_common_root(world_model):
+    wm = world_model
+    start, target, obj, _, _ = _move_scene(wm, "roots")
+    _set_pose(wm, start.id, (0, 0, 0), (0, 0, 0, 1), "map")
+    _set_pose(wm, target.id, (1, 0, 0), (0, 0, 0, 1), "odom")
+    _set_pose(wm, obj.id, (0.1, 0, 0), (0, 0, 0, 1), start.id)
+    skill = make(up.wm_move_and_transform_object, wm, StartLocation=wm.get_element(start.id),
+                 TargetLocation=wm.get_element(target.id), Object=wm.get_element(obj.id))
+    assert run(skill) == State.Failure
+    assert "map" in skill.progress_msg and "odom" in skill.progress_msg
+    stored = wm.get_element(obj.id)
+    assert stored.getProperty("skiros:BaseFrameId").value == start.id  # the pose is not rewritten
+    assert stored.getProperty("skiros:PositionX").value == pytest.approx(0.1)
+
+
 # --- through the skill engine -------------------------------------------------------------------------------
 class Task:
     """A task tree run by the engine of skiros2_skill: Root (SerialStar) over the given skill nodes."""
@@ -189,7 +372,6 @@ class Task:
 
 @pytest.fixture(scope="module")
 def engine(world_model):
-    pytest.importorskip("skiros2_skill.core.engine", reason="the skill engine (skiros2_skill.core) is not there yet")
     from py_trees.common import Status
 
     # the implicit Robot parameter of every skill is grounded to an agent of the scene

@@ -25,6 +25,7 @@ from skiros2_common.core.abstract_skill import SkillDescription
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.primitive import PrimitiveBase
 from skiros2_common.core.world_element import SELF, Element
+from skiros2_world_model.core.world_model_abstract_interface import WmException
 
 try:
     import rospy
@@ -117,6 +118,28 @@ class counter(PrimitiveBase):
 # ================================================================================================
 # World model primitives
 # ================================================================================================
+def _write(skill, update, element, keys):
+    """Writes an element with ``update``; returns the skill's failure when the world model refuses it, else None.
+
+    On a refusal the element params ``keys`` are read back from the world model (or unset when the world model
+    has no such element), so that the primitive's write-back after the tick does not send the refused change again.
+    """
+    try:
+        refused = update(element) == -1
+        reason = ""
+    except WmException as e:
+        refused, reason = True, f": {e}"
+    if not refused:
+        return None
+    for key in keys:
+        param = skill.params[key]
+        try:
+            param.setValue(skill._wmi.get_element(param.value.id))
+        except WmException:
+            param.unset()
+    return skill.fail(f"The world model refused the update of {element.id}{reason}", -1)
+
+
 class WmSetRelation(SkillDescription):
     """Set (RelationState True) or remove (False) the relation ``Src Relation Dst`` in the world model."""
 
@@ -167,8 +190,9 @@ class wm_set_relation(PrimitiveBase):
             for subj, obj in ((src.id, SELF), (src.id, dst.id)):
                 dst.removeRelation({"src": subj, "type": rel, "dst": obj})
         for e in (src, dst):
-            if self._wmi.update_element(e) == -1:
-                return self.fail(f"The world model refused the update of {e.id}", -1)
+            refused = _write(self, self._wmi.update_element, e, ("Src", "Dst"))
+            if refused:
+                return refused
         return self.success(f"{src.id} {rel} {dst.id}" + ("" if state else " removed"))
 
 
@@ -198,8 +222,9 @@ class wm_set_properties(PrimitiveBase):
             return self.fail("Properties is not set", -1)
         for key, value in props.items():
             src.setProperty(key, value)
-        if self._wmi.update_element_properties(src) == -1:
-            return self.fail(f"The world model refused the update of {src.id}", -1)
+        refused = _write(self, self._wmi.update_element_properties, src, ("Src",))
+        if refused:
+            return refused
         return self.success(f"Updated {src.id}: {props}")
 
 
