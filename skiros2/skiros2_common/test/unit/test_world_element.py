@@ -474,7 +474,6 @@ def test_name_helpers():
     assert utils.split_lightstring("cora:Robot") == ("cora", "Robot")
     assert utils.split_lightstring(":Robot") == ("skiros", "Robot")
     assert utils.split_lightstring("Robot") == ("skiros", "Robot")
-    assert utils.strip_prefix("skiros:Wait") == "Wait" and utils.strip_prefix("Wait") == "Wait"
     assert utils.with_prefix("Wait") == "skiros:Wait" and utils.with_prefix(":Wait") == "skiros:Wait"
     assert utils.with_prefix("x:Y") == "x:Y"
     assert utils.camelize("skiros2_std_skills") == "Skiros2StdSkills"

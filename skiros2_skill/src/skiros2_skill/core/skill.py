@@ -31,6 +31,7 @@ import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import ParamOptions, SkillCore, SkillDescription, State  # noqa: F401
 from skiros2_common.core.params import Param, ParamHandler, ParamTypes  # noqa: F401
 from skiros2_common.core.primitive import PrimitiveBase  # noqa: F401
+from skiros2_common.core.utils import with_prefix
 from skiros2_common.core.world_element import Element  # noqa: F401
 
 from .processors import *  # noqa: F401,F403  (the original re-exports its processors from here)
@@ -44,13 +45,7 @@ def normalise_skill_type(stype):
 
     Other prefixes (``"xyz:X"``) are kept as they are.
     """
-    if "skiros:" in stype:
-        return stype
-    if stype.startswith(":"):
-        return "skiros" + stype
-    if ":" not in stype:
-        return "skiros:" + stype
-    return stype
+    return stype if "skiros:" in stype else with_prefix(stype)
 
 
 class SkillInterface(SkillCore):

@@ -13,11 +13,6 @@ def split_lightstring(name, default_prefix=DEFAULT_PREFIX):
     return (prefix or default_prefix), local
 
 
-def strip_prefix(name):
-    """``"skiros:Wait"`` -> ``"Wait"``."""
-    return name.partition(":")[2] if ":" in name else name
-
-
 def with_prefix(name, default_prefix=DEFAULT_PREFIX):
     """Normalises a type name: ``"Wait"`` and ``":Wait"`` -> ``"skiros:Wait"``; ``"x:Y"`` unchanged."""
     prefix, local = split_lightstring(name, default_prefix)
