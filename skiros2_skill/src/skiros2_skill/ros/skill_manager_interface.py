@@ -181,33 +181,29 @@ class SkillManagerInterface:
         """Ticks a task once more and pauses it (a new task from ``skill_list`` when ``execution_id`` is -1)."""
         return self.execute(execution_id, skill_list, srvs.SkillCommandRequest.TICK_ONCE)
 
-    def preempt_one(self, execution_id=None):
-        """Preempts a task (default: the first known one). Returns its id, or -1 (nothing to preempt, refused)."""
+    def _act_on_one(self, action, execution_id, verb):
+        """Sends ``action`` for a task (default: the first known one); returns the task id, or -1."""
         if execution_id is None:
             execution_id = self.task
             if execution_id is None:
-                log.warn(_TAG, f"{self._name}: no task to preempt")
+                log.warn(_TAG, f"{self._name}: no task to {verb}")
                 return -1
-        res = self._call(srvs.SkillCommandRequest.PREEMPT, execution_id)
+        res = self._call(action, execution_id)
         return res.execution_id if res is not None else -1
 
+    def preempt_one(self, execution_id=None):
+        """Preempts a task (default: the first known one). Returns its id, or -1 (nothing to preempt, refused)."""
+        return self._act_on_one(srvs.SkillCommandRequest.PREEMPT, execution_id, "preempt")
+
     def preempt_all(self):
-        res = self._call(srvs.SkillCommandRequest.PREEMPT, -1)
-        return res is not None
+        return self._call(srvs.SkillCommandRequest.PREEMPT, -1) is not None
 
     def pause_one(self, execution_id=None):
         """Pauses a task (default: the first known one). Returns its id, or -1."""
-        if execution_id is None:
-            execution_id = self.task
-            if execution_id is None:
-                log.warn(_TAG, f"{self._name}: no task to pause")
-                return -1
-        res = self._call(srvs.SkillCommandRequest.PAUSE, execution_id)
-        return res.execution_id if res is not None else -1
+        return self._act_on_one(srvs.SkillCommandRequest.PAUSE, execution_id, "pause")
 
     def pause_all(self):
-        res = self._call(srvs.SkillCommandRequest.PAUSE, -1)
-        return res is not None
+        return self._call(srvs.SkillCommandRequest.PAUSE, -1) is not None
 
     def set_debug(self, debug):
         """Progress messages carry the parameters of every node while debug is on (the topic is latched)."""

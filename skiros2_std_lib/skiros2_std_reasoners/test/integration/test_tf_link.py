@@ -4,6 +4,7 @@ A roscore and the test node come from the workspace conftest (``ros_node``); the
 the module: ``rosrun skiros2_world_model world_model_server_node _reasoners_pkgs:=[skiros2_std_reasoners]``.
 """
 
+import contextlib
 import os
 import threading
 import time
@@ -86,6 +87,35 @@ def new_product(label, position, parent="skiros:Scene-0", **props):
     return e
 
 
+@contextlib.contextmanager
+def publishing(parent, child, offset):
+    """Broadcasts parent -> child at 30 Hz while the block runs; ``offset`` (a dict x/y/z) may change meanwhile."""
+    broadcaster = tf2_ros.TransformBroadcaster()
+    stop = threading.Event()
+
+    def publish():
+        rate = rospy.Rate(30)
+        while not stop.is_set() and not rospy.is_shutdown():
+            d = TransformStamped()
+            d.header.stamp = rospy.Time.now()
+            d.header.frame_id = parent
+            d.child_frame_id = child
+            d.transform.translation.x = offset.get("x", 0.0)
+            d.transform.translation.y = offset.get("y", 0.0)
+            d.transform.translation.z = offset.get("z", 0.0)
+            d.transform.rotation.w = 1.0
+            broadcaster.sendTransform(d)
+            rate.sleep()
+
+    th = threading.Thread(target=publish, daemon=True)
+    th.start()
+    try:
+        yield offset
+    finally:
+        stop.set()
+        th.join(2)
+
+
 def test_element_is_a_tf_frame_and_moves(wmi, tf_buffer):
     box = new_product("tf_box", (1.0, 2.0, 0.5))
     wmi.add_element(box)
@@ -136,34 +166,13 @@ def test_linked_element_follows_static_and_dynamic_tf(wmi, monitor):
                                 and any(e.id == linked.id for e in m.elements) for m in monitor))
 
     # a dynamic frame, moving: the element keeps following
-    broadcaster = tf2_ros.TransformBroadcaster()
-    stop = threading.Event()
-    pos = {"y": 0.0}
-
-    def publish():
-        rate = rospy.Rate(30)
-        while not stop.is_set() and not rospy.is_shutdown():
-            d = TransformStamped()
-            d.header.stamp = rospy.Time.now()
-            d.header.frame_id = "map"
-            d.child_frame_id = "test_moving_link"
-            d.transform.translation.y = pos["y"]
-            d.transform.rotation.w = 1.0
-            broadcaster.sendTransform(d)
-            rate.sleep()
-
-    th = threading.Thread(target=publish, daemon=True)
-    th.start()
-    try:
+    with publishing("map", "test_moving_link", {"y": 0.0}) as pos:
         moving = new_product("linked_moving", (0.0, 0.0, 0.0), LinkedToFrameId="test_moving_link")
         wmi.add_element(moving)
         pos["y"] = 1.0
         assert wait_for(lambda: wmi.get_element(moving.id).getData(":Position")[1] == pytest.approx(1.0))
         pos["y"] = -2.5
         assert wait_for(lambda: wmi.get_element(moving.id).getData(":Position")[1] == pytest.approx(-2.5))
-    finally:
-        stop.set()
-        th.join(2)
     wmi.remove_element(linked.id)
     wmi.remove_element(moving.id)
 
@@ -172,30 +181,10 @@ def test_linked_to_a_frame_published_below_an_element_frame(wmi):
     """Another node hangs a frame below an element's frame; an element linked to it resolves the whole chain."""
     base = new_product("chain_base", (1.0, 1.0, 0.0))
     wmi.add_element(base)
-    broadcaster = tf2_ros.TransformBroadcaster()
-    stop = threading.Event()
-
-    def publish():
-        rate = rospy.Rate(30)
-        while not stop.is_set() and not rospy.is_shutdown():
-            d = TransformStamped()
-            d.header.stamp = rospy.Time.now()
-            d.header.frame_id = base.id
-            d.child_frame_id = "test_below_element"
-            d.transform.translation.z = 0.5
-            d.transform.rotation.w = 1.0
-            broadcaster.sendTransform(d)
-            rate.sleep()
-
-    th = threading.Thread(target=publish, daemon=True)
-    th.start()
-    try:
+    with publishing(base.id, "test_below_element", {"z": 0.5}):
         follower = new_product("chain_follower", (0.0, 0.0, 0.0), LinkedToFrameId="test_below_element")
         wmi.add_element(follower)
         assert wait_for(lambda: wmi.get_element(follower.id).getData(":Position") == pytest.approx([1.0, 1.0, 0.5]))
-    finally:
-        stop.set()
-        th.join(2)
     wmi.remove_element(follower.id)
     wmi.remove_element(base.id)
 
