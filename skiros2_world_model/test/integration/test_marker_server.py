@@ -11,7 +11,11 @@ import pytest
 import rospy  # noqa: E402
 import tf2_ros  # noqa: E402
 from geometry_msgs.msg import Pose  # noqa: E402
-from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerUpdate  # noqa: E402
+from visualization_msgs.msg import (  # noqa: E402
+    InteractiveMarkerFeedback,
+    InteractiveMarkerInit,
+    InteractiveMarkerUpdate,
+)
 
 import skiros2_msgs.msg as msgs  # noqa: E402
 import skiros2_msgs.srv as srvs  # noqa: E402
@@ -60,18 +64,27 @@ def wmi(nodes):
 
 
 class MarkerView:
-    """What an RViz display would know: the markers of the server, from its update topic."""
+    """What an RViz display would know: the markers of the server, from its latched full state and its updates."""
 
     def __init__(self):
         self.markers = {}
         self.created = {}
         self.sub = rospy.Subscriber("/wm_markers/update", InteractiveMarkerUpdate, self._on_update)
+        self.init_sub = rospy.Subscriber("/wm_markers/update_full", InteractiveMarkerInit, self._on_init)
 
-    def _on_update(self, msg):
-        for m in msg.markers:
-            self.markers.setdefault(m.name, m)
+    def connected(self):
+        return self.sub.get_num_connections() > 0 and self.init_sub.get_num_connections() > 0
+
+    def _add(self, markers):
+        for m in markers:
             self.markers[m.name] = m
             self.created.setdefault(m.name, time.monotonic())
+
+    def _on_init(self, msg):
+        self._add(msg.markers)
+
+    def _on_update(self, msg):
+        self._add(msg.markers)
         for p in msg.poses:
             if p.name in self.markers:
                 self.markers[p.name].pose = p.pose
@@ -82,8 +95,10 @@ class MarkerView:
 @pytest.fixture(scope="module")
 def view(nodes):
     v = MarkerView()
+    assert wait_for(v.connected, timeout=10), "no connection to the marker server's topics"
     yield v
     v.sub.unregister()
+    v.init_sub.unregister()
 
 
 @pytest.fixture(scope="module")
