@@ -155,20 +155,22 @@ def test_manager_runs_tasks_with_their_own_robot_and_blackboard(manager):
 
 
 def test_manager_preempt_pause_tick_once(manager):
+    from skiros2_common.testing import wait_for
+
     tid = manager.add_task([holder(manager, "spin")], start=True)
-    time.sleep(0.1)
     task = manager.tasks[tid]
+    assert wait_for(lambda: task.ticks > 0)
     manager.pause(tid)
-    time.sleep(0.05)
+    time.sleep(0.05)                          # a tick already under way ends
     ticks = task.ticks
     time.sleep(0.1)
     assert task.ticks == ticks
     manager.tick_once(tid)
+    assert wait_for(lambda: task.ticks == ticks + 1)
     time.sleep(0.1)
     assert task.ticks == ticks + 1
     manager.execute_task(tid)
-    time.sleep(0.1)
-    assert task.ticks > ticks + 2
+    assert wait_for(lambda: task.ticks > ticks + 2)
     t0 = time.monotonic()
     assert manager.preempt_task(tid) == [tid]
     assert time.monotonic() - t0 < 1.0 and task.state.name == "Failure" and tid not in manager.tasks

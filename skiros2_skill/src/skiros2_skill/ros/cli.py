@@ -25,6 +25,7 @@ import time
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
+SILENCE = 10.0  # s without progress of a started task before `run` gives up on it
 
 _STATE_NAMES = {1: "Success", 2: "Failure", 3: "Running", 4: "Idle"}
 
@@ -225,6 +226,9 @@ def cmd_run(args, master):
     from skiros2_common.core.params import ParamHandler
 
     holder.ph = ParamHandler(build_params(holder, args.params))  # send only what was given
+    if not agent.wait_for_monitor(args.wait):
+        raise UsageError(f"No connection to {agent.name}/monitor within {args.wait:g} s, so the task's progress "
+                         "could not be followed; nothing was started. Retry with a larger --wait.")
     messages = queue.Queue()
     agent.set_monitor_cb(messages.put)
     t0 = time.monotonic()
@@ -236,7 +240,7 @@ def cmd_run(args, master):
     print(f"task {tid} on {agent.name}: {holder.type}:{holder.name} {given}".rstrip(), flush=True)
     last = {}
     deadline = t0 + args.timeout if args.timeout else None
-    heard = time.monotonic()
+    heard = checked = time.monotonic()
     try:
         while True:
             try:
@@ -263,14 +267,19 @@ def cmd_run(args, master):
                 agent.preempt_one(tid)
                 print(f"task {tid}: timeout after {args.timeout:g} s, preempted", flush=True)
                 return EXIT_FAILED
-            if now - heard > 3.0:
-                heard = now
+            if now - checked > 3.0:
+                checked = now
                 try:
                     alive = rosgraph.Master("/skill_cli").lookupService(agent.name + "/command")
                 except Exception:
                     alive = None
                 if not alive:
                     print(f"lost the skill manager {agent.name}", file=sys.stderr, flush=True)
+                    return EXIT_USAGE
+                if now - heard > SILENCE:
+                    print(f"task {tid}: no progress heard for {SILENCE:g} s although {agent.name} runs (a running "
+                          "task reports at least once a second): its end was missed or the manager is blocked; "
+                          f"see its log", file=sys.stderr, flush=True)
                     return EXIT_USAGE
     except KeyboardInterrupt:
         agent.preempt_one(tid)

@@ -61,6 +61,7 @@ def tf_buffer(ros_node):
 def monitor(wm_server):
     got = []
     sub = rospy.Subscriber("/wm/monitor", msgs.WmMonitor, got.append)
+    assert wait_for(lambda: got), "no latched /wm/monitor message: the subscriber did not connect"
     yield got
     sub.unregister()
 
@@ -141,11 +142,14 @@ def test_element_is_a_tf_frame_and_moves(wmi, tf_buffer):
 
     # one message per cycle carries every frame
     got = []
-    sub = rospy.Subscriber("/tf", rospy.AnyMsg, lambda m: got.append(m._connection_header["callerid"]))
-    time.sleep(1.0)
+    sub = rospy.Subscriber("/tf", rospy.AnyMsg,
+                           lambda m: got.append((time.monotonic(), m._connection_header["callerid"])))
+    assert wait_for(lambda: any(c == "/wm" for _, c in got))
+    start = next(t for t, c in got if c == "/wm")
+    time.sleep(1.1)
     sub.unregister()
-    from_wm = [c for c in got if c == "/wm"]
-    assert 15 <= len(from_wm) <= 30       # 25 Hz, not one message per frame
+    from_wm = [t for t, c in got if c == "/wm" and t < start + 1.0]
+    assert 10 <= len(from_wm) <= 30       # ~25 Hz (loaded machines lag), not one message per frame (>= 50 here)
 
     wmi.remove_element(box.id)            # recursive: the cup goes too
 
