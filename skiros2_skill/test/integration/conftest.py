@@ -113,9 +113,9 @@ class Monitor:
         self.all = []
         self._cond = threading.Condition()
         self.sub = rospy.Subscriber(manager + "/monitor", msgs.TreeProgress, self._on_msg, queue_size=1000)
-        deadline = time.monotonic() + 5.0
-        while self.sub.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.01)
+        from skiros2_common.ros.graph import wait_for_subscription
+
+        assert wait_for_subscription(self.sub, manager, 10.0), f"{manager}/monitor did not connect"
 
     def _on_msg(self, msg):
         with self._cond:

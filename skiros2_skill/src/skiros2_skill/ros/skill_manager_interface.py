@@ -28,6 +28,7 @@ import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 import skiros2_msgs.srv as srvs
+from skiros2_common.ros.graph import wait_for_subscription
 
 from .utils import SkillHolder
 
@@ -93,11 +94,12 @@ class SkillManagerInterface:
         self.wait_for_monitor(min(timeout, 2.0))
 
     def wait_for_monitor(self, timeout=2.0):
-        """Waits until ``~monitor`` is connected (progress of tasks started afterwards is not missed)."""
-        deadline = time.monotonic() + timeout
-        while self._monitor_sub.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return self._monitor_sub.get_num_connections() > 0
+        """Waits until ``~monitor`` is connected on both ends (progress of tasks started afterwards is not missed).
+
+        Returns:
+            True when connected within ``timeout`` seconds.
+        """
+        return wait_for_subscription(self._monitor_sub, self._name, timeout)
 
     # --- identity and skills --------------------------------------------------------------------
     @property
