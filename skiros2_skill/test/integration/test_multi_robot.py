@@ -2,7 +2,6 @@
 on its own manager's robot (the implicit Robot parameter), never on the other's."""
 
 import threading
-import time
 
 import pytest
 
@@ -47,8 +46,11 @@ def layer(managers):
 
     layer = SkillLayerInterface("tests", period=0.5)
     assert layer.wait_for_agents(10.0, list(ROBOTS))
+    from skiros2_common.testing import wait_for
+
+    before = {name: node.output().count("debug on") for name, node in managers.items()}
     layer.set_debug(True)
-    time.sleep(0.3)  # the managers receive it
+    assert wait_for(lambda: all(node.output().count("debug on") > before[name] for name, node in managers.items()))
     yield layer
     layer.set_debug(False)
     layer.shutdown()

@@ -15,6 +15,8 @@ import time
 
 import pytest
 
+from skiros2_common.testing import wait_for
+
 README = os.path.join(os.path.dirname(__file__), "..", "..", "README.md")
 MANAGER = "/test_robot"
 
@@ -293,12 +295,17 @@ def test_a_skill_type_is_enough_and_a_name_without_type_too(command, monitor):
     assert monitor.wait_end(tid).progress[0].state == 1
 
 
-def test_debug_puts_the_params_in_the_progress(smi, command, monitor):
+def test_debug_puts_the_params_in_the_progress(manager, smi, command, monitor):
     import skiros2_common.ros.utils as utils
 
+    def switched(word):
+        before = manager.output().count(f"debug {word}")
+        return lambda: manager.output().count(f"debug {word}") > before
+
+    debug_on = switched("on")
     smi.set_debug(True)
     try:
-        time.sleep(0.3)
+        assert wait_for(debug_on)
         tid = command(request("start", -1, skill("skiros:WhoAmI", "who_am_i"))).execution_id
         end = monitor.wait_end(tid)
         node = monitor.node(end, "who_am_i")
@@ -306,8 +313,9 @@ def test_debug_puts_the_params_in_the_progress(smi, command, monitor):
         assert params["Robot"].value.label == "skiros:test_robot"
         assert node.progress_message == f"robot={params['Robot'].value.id} label=skiros:test_robot"
     finally:
+        debug_off = switched("off")
         smi.set_debug(False)
-    time.sleep(0.3)
+    assert wait_for(debug_off)
     tid = command(request("start", -1, skill("skiros:WhoAmI", "who_am_i"))).execution_id
     assert monitor.node(monitor.wait_end(tid), "who_am_i").params == []
 

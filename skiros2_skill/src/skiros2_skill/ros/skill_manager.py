@@ -769,7 +769,11 @@ class SkillManagerNode:
 
     # --- topics ---------------------------------------------------------------------------------
     def _on_set_debug(self, msg):
-        self._debug = bool(msg.data)
+        debug = bool(msg.data)
+        if debug != self._debug:
+            log.info(_TAG, "debug on: progress messages carry the parameters of every node" if debug else
+                     "debug off")
+        self._debug = debug
 
     def _publish_tick(self):
         try:
