@@ -9,7 +9,7 @@ Usage: test.sh [--help] [PYTEST_ARGS...]
 Sets up the workspace (skiros2/skiros2/scripts/setup.sh: apt packages, venv, catkin build),
 runs `ruff check` and then pytest over every package (unit tests without ROS, integration tests
 that start their own roscore and nodes on free ports). Exits non-zero when anything fails.
-Tests run in SKIROS2_TEST_WORKERS parallel processes (default 2; one test file per process, each
+Tests run in SKIROS2_TEST_WORKERS parallel processes (default 3; one test file per process, each
 process with its own roscore). Extra arguments go to pytest, e.g. `test.sh -k world_model -x`.
 TXT
 }
@@ -29,7 +29,7 @@ echo "[skiros2 test] pytest"
 export ROS_HOME="${ROS_HOME_FOR_TESTS:-$SKIROS2_WS/test_ros_home}"
 mkdir -p "$ROS_HOME"
 set +e
-workers=${SKIROS2_TEST_WORKERS:-2}
+workers=${SKIROS2_TEST_WORKERS:-3}
 if [ "$workers" -gt 1 ]; then
     python3 -m pytest -n "$workers" --dist loadfile "$@"
 else
