@@ -193,7 +193,7 @@ def run_server(n, seconds, warmup):
     log = open(os.path.join(workspace, "wm.log"), "w")  # noqa: SIM115 - closed below
     proc = subprocess.Popen(cmd, env=dict(os.environ), stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        rospy.wait_for_service("/wm/modify", timeout=60)
+        rospy.wait_for_service("/wm/get", timeout=60)  # advertised last
         modify = rospy.ServiceProxy("/wm/modify", srvs.WmModify, persistent=True)
         elements = make_elements(n)
         for e in elements:

@@ -32,7 +32,7 @@ def nodes(ros_node, tmp_path_factory):
                      ros_node.env, str(logs / "wm.log")).start()
     markers = None
     try:
-        rospy.wait_for_service("/wm/modify", timeout=60)
+        rospy.wait_for_service("/wm/get", timeout=60)  # advertised last
         markers = NodeProcess(["rosrun", "skiros2_world_model", "marker_server_node", "__name:=wm_markers"],
                               ros_node.env, str(logs / "markers.log")).start()
         rospy.wait_for_service("/wm_markers/select", timeout=30)

@@ -28,7 +28,7 @@ def wm_server(ros_node, tmp_path_factory):
                         "_reasoners_pkgs:=[skiros2_std_reasoners]", "_journal:=false", f"_workspace_dir:={folder}"],
                        ros_node.env, str(folder / "wm.log")).start()
     try:
-        rospy.wait_for_service("/wm/modify", timeout=60)
+        rospy.wait_for_service("/wm/get", timeout=60)  # advertised last
     except rospy.ROSException:
         proc.stop()
         pytest.fail(f"world model server did not start:\n{proc.output()[-3000:]}")

@@ -238,13 +238,14 @@ class WorldModelServer:
         registry.loaded = True  # elements in this process use these instances, not fresh ones
 
     def _advertise(self):
-        specs = [("~get", srvs.WmGet, self._srv_get), ("~modify", srvs.WmModify, self._srv_modify),
+        # ~get last: clients take /wm/get as the sign that the server is up, so every other service is there by then
+        specs = [("~modify", srvs.WmModify, self._srv_modify),
                  ("~scene/set_relation", srvs.WmSetRelation, self._srv_set_relation),
                  ("~scene/query_relations", srvs.WmQueryRelations, self._srv_query_relations),
                  ("~load_and_save", srvs.WoLoadAndSave, self._srv_load_and_save),
                  ("~ontology/query", srvs.WoQuery, self._srv_ontology_query),
                  ("~ontology/modify", srvs.WoModify, self._srv_ontology_modify),
-                 ("~lock", SetBool, self._srv_lock)]
+                 ("~lock", SetBool, self._srv_lock), ("~get", srvs.WmGet, self._srv_get)]
         self._services = [rospy.Service(name, cls, handler) for name, cls, handler in specs]
 
     def shutdown(self, reason: str = ""):
