@@ -291,9 +291,15 @@ def test_relations(wmi):
     wmi.remove_element(cup.id)
 
 
-def test_instanciate_test_robot_recursively(wmi):
-    robot = wmi.instanciate("skiros:test_robot", recursive=True,
-                            relations=[{"src": "skiros:Scene-0", "type": "skiros:contain", "dst": "-1"}])
+@pytest.fixture(scope="module")
+def robot_in_scene(wmi):
+    """The template skiros:test_robot instanciated recursively into skiros:Scene-0 (once per module)."""
+    return wmi.instanciate("skiros:test_robot", recursive=True,
+                           relations=[{"src": "skiros:Scene-0", "type": "skiros:contain", "dst": "-1"}])
+
+
+def test_instanciate_test_robot_recursively(wmi, robot_in_scene):
+    robot = robot_in_scene
     assert robot.type == "cora:Robot" and robot.label == "skiros:test_robot"
     branch = wmi.get_branch(robot.id, "skiros:hasA")
     types = {e.type: e for e in branch}
@@ -311,7 +317,7 @@ def test_instanciate_test_robot_recursively(wmi):
     wmi.remove_element(robot2)
 
 
-def test_abstract_relation_check_uses_the_templates(wmi):
+def test_abstract_relation_check_uses_the_templates(wmi, robot_in_scene):
     robot = wmi.resolve_element(wmi.Element("cora:Robot", "skiros:test_robot"))
     arm = wmi.resolve_element(wmi.Element("rparts:ArmDevice", "skiros:test_arm"))
     camera = wmi.resolve_element(wmi.Element("skiros:DepthCamera", "skiros:test_camera"))
@@ -363,12 +369,12 @@ def test_relations_owned_by_a_reasoner(wmi):
         registry.by_relation.pop(":testNear", None)
 
 
-def test_grounding_against_the_server(wmi):
+def test_grounding_against_the_server(wmi, robot_in_scene):
     from skiros2_common.core.params import ParamHandler, ParamTypes
     from skiros2_world_model.ros.world_model_interface import Element
 
     robot = wmi.resolve_element(Element("cora:Robot", "skiros:test_robot"))
-    assert robot is not None, "instanciated by the previous test"
+    assert robot is not None and robot.id == robot_in_scene.id
     ph = ParamHandler()
     ph.addParam("Robot", Element("cora:Robot"), ParamTypes.Inferred)
     arm = Element("rparts:ArmDevice")

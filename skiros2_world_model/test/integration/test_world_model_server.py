@@ -318,8 +318,13 @@ def test_monitor_chain(client, monitor):
     client.modify("update_properties", [client.element(a.id)])
     client.set_relation("skiros:Scene-0", "skiros:hasA", a.id)
     client.modify("remove", [Element("skiros:Product", "", a.id)])
-    assert wait_for(lambda: len(monitor) >= start + 7)
+
+    def about_a(m):
+        return any(e.id == a.id for e in m.elements) or any(a.id in (r.subjectId, r.objectId) for r in m.relation)
+
+    assert wait_for(lambda: sum(map(about_a, monitor[start:])) >= 7)
     new = monitor[start:]
+    new = new[next(i for i, m in enumerate(new) if about_a(m)):]  # messages of earlier tests still arriving go
     actions = [(m.action, [e.id for e in m.elements], [(r.subjectId, r.predicate, r.objectId) for r in m.relation])
                for m in new]
     assert actions[:3] == [("add", [], [("skiros:Scene-0", "skiros:contain", a.id)]), ("add", [a.id], []),
