@@ -19,17 +19,31 @@ def free_port():
         return s.getsockname()[1]
 
 
-def master_is_up(uri, timeout=0.5):
-    """True if a ROS master answers at ``uri``."""
+def master_pid(uri, timeout=0.5):
+    """The pid of the ROS master answering at ``uri``, or None when none answers."""
     proxy = xmlrpc.client.ServerProxy(uri)
     socket.setdefaulttimeout(timeout)
     try:
-        code, _, _ = proxy.getPid("/skiros2_testing")
-        return code == 1
+        code, _, pid = proxy.getPid("/skiros2_testing")
+        return pid if code == 1 else None
     except (OSError, xmlrpc.client.Error):
-        return False
+        return None
     finally:
         socket.setdefaulttimeout(None)
+
+
+def parent_pid(pid):
+    """The parent's pid of process ``pid`` (Linux /proc), or None when there is no such process."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return int(f.read().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def master_is_up(uri, timeout=0.5):
+    """True if a ROS master answers at ``uri``."""
+    return master_pid(uri, timeout) is not None
 
 
 def stop_process(proc, timeout=10.0):
@@ -69,17 +83,34 @@ class RosMaster:
         env.pop("ROS_HOSTNAME", None)
         return env
 
-    def start(self, timeout=20.0):
+    def start(self, timeout=20.0, attempts=3):
+        """Starts roscore and waits until it answers; a port taken meanwhile (parallel test runs) means a new one."""
         os.makedirs(self.ros_home, exist_ok=True)
+        for attempt in range(1, attempts + 1):
+            if self._start_once(timeout):
+                return self
+            if attempt < attempts:
+                self.port = free_port()
+                self.uri = f"http://127.0.0.1:{self.port}"
+        raise RuntimeError(f"roscore did not start on a free port in {attempts} attempts; see "
+                           f"{os.path.join(self.ros_home, 'roscore.out')}")
+
+    def _start_once(self, timeout):
+        """True when our roscore answers; False when its port turned out to be taken (it is stopped then)."""
         self.log = open(os.path.join(self.ros_home, "roscore.out"), "w")  # noqa: SIM115 - closed in stop()
         self.proc = subprocess.Popen(["roscore", "-p", str(self.port)], env=self.env, stdout=self.log,
                                      stderr=subprocess.STDOUT, start_new_session=True)
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
-                raise RuntimeError(f"roscore exited with {self.proc.returncode}; see {self.log.name}")
-            if master_is_up(self.uri):
-                return self
+                self.stop()
+                return False
+            pid = master_pid(self.uri)
+            if pid is not None:
+                if parent_pid(pid) == self.proc.pid:          # rosmaster is a child of our roscore
+                    return True
+                self.stop()                                   # another run's master holds the port
+                return False
             time.sleep(0.1)
         self.stop()
         raise RuntimeError(f"roscore did not answer on {self.uri} within {timeout} s")
