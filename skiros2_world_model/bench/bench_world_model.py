@@ -264,6 +264,25 @@ def measure(size, r, wm, floor, reps, many):
 
 # --- main -----------------------------------------------------------------------------------------------------------
 
+def cached_get_element_us(eid, n=2000):
+    """Microseconds per ``WorldModelInterface.get_element``: warm cache, and through the service."""
+    from skiros2_world_model.ros.world_model_interface import WorldModelInterface
+
+    cached = WorldModelInterface("wm_bench_cache", make_cache=True)
+    plain = WorldModelInterface("wm_bench_plain")
+    deadline = time.monotonic() + 10.0
+    while eid not in cached.cache and time.monotonic() < deadline:   # warm: the first get fills the cache
+        cached.get_element(eid)
+        time.sleep(0.05)
+    out = {}
+    for name, wmi, reps in (("cache", cached, n), ("service", plain, n // 10)):
+        t = time.perf_counter()
+        for _ in range(reps):
+            wmi.get_element(eid)
+        out[name] = (time.perf_counter() - t) / reps * 1e6
+    return out
+
+
 def peak_rss_mb(pid):
     try:
         with open(f"/proc/{pid}/status") as f:
@@ -380,6 +399,7 @@ def main(argv=None):
             t = time.perf_counter()
             assert wm.load_and_save(load).ok
             load_times.append(time.perf_counter() - t)
+        cache_us = cached_get_element_us(sample_id)
         rss = peak_rss_mb(server.pid)
         ready = [line for line in server.output().splitlines() if "World model ready" in line]
     finally:
@@ -413,10 +433,12 @@ def main(argv=None):
           "(load_and_save round trip, median of 3)")
     print(f"Start-up to first answer: {statistics.median(startups):.2f} s (median of 5: "
           f"{', '.join(f'{s:.2f}' for s in startups)}); server log: {ready[0].split('] ', 1)[-1] if ready else '?'}")
+    print(f"WorldModelInterface.get_element: {cache_us['cache']:.1f} us from the monitor-coherent cache, "
+          f"{cache_us['service']:.1f} us through /wm/get")
     print(f"Peak RSS of the server: {rss:.0f} MB")
     print(f"Load average before / after: {results['load_before'][0]:.2f} / {os.getloadavg()[0]:.2f} "
           "(other processes on the machine skew every figure; the floor is measured alongside)")
-    results.update(throughput=tput, save_s=save_s, load_s=load_times, startup_s=startups, peak_rss_mb=rss)
+    results.update(throughput=tput, cache_get_element_us=cache_us, save_s=save_s, load_s=load_times, startup_s=startups, peak_rss_mb=rss)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)

@@ -482,22 +482,22 @@ def test_cache_reads_its_own_writes(cached):
     cached.remove_element(cup.id)
 
 
-def test_warm_cache_get_element_is_fast(cached, wmi):
+def test_warm_cache_get_element_asks_no_service(cached, wmi, monkeypatch):
+    """A warm get_element is answered from the cache: /wm/get is not called (its speed: bench_world_model.py)."""
     cup = wmi.add_element(_product("test_fast_cup", Weight=1.0, SizeX=0.1, SizeY=0.1, SizeZ=0.1,
                                    ContainerState="Empty"))
     assert _until(lambda: cached.get_element(cup.id) is not None and cup.id in cached.cache)
-    n = 2000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        cached.get_element(cup.id)
-    cached_us = (time.perf_counter() - t0) / n * 1e6
-    t0 = time.perf_counter()
-    for _ in range(200):
-        wmi.get_element(cup.id)
-    service_us = (time.perf_counter() - t0) / 200 * 1e6
-    print(f"get_element: cache {cached_us:.1f} us, service {service_us:.1f} us")
-    assert cached_us < 100, f"{cached_us:.1f} us"
-    assert cached_us * 5 < service_us
+    calls = []
+    real = cached._get_srv
+    monkeypatch.setattr(cached, "_get_srv", lambda req: calls.append(req) or real(req))
+    for _ in range(50):
+        assert cached.get_element(cup.id).getProperty("skiros:Weight").value == 1.0
+    assert calls == []
+    from skiros2_world_model.ros.world_model_interface import WmException
+
+    with pytest.raises(WmException):              # the spy sees what is not in the cache: one call
+        cached.get_element("skiros:Product-987654")
+    assert len(calls) == 1
     wmi.remove_element(cup.id)
 
 
