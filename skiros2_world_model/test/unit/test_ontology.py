@@ -1,7 +1,6 @@
 """Unit tests of skiros2_world_model.core.ontology on the project's own ontology (plain Python, no ROS master)."""
 
 import threading
-import time
 from pathlib import Path
 
 import owlrl
@@ -289,10 +288,15 @@ def test_changes_refresh_the_hierarchy_lazily(fresh, monkeypatch):
     assert fresh.individuals("skiros:Starter") == ["skiros:starter"]
 
 
-def test_refresh_is_fast(fresh):
-    started = time.perf_counter()
+def test_refresh_runs_no_owlrl_closure(fresh, monkeypatch):
+    """The hierarchy comes from the store's own rules (its cost: bench/bench_ontology.py), never from owlrl."""
+    def no_closure(*_args, **_kwargs):
+        raise AssertionError("owlrl closure computed")
+
+    monkeypatch.setattr(owlrl.DeductiveClosure, "expand", no_closure)
+    fresh.add_triples([("skiros:BenchLikeSkill", RDFS.subClassOf, "skiros:Skill")], context="skills")
     fresh.refresh_hierarchy()
-    assert time.perf_counter() - started < 0.5  # about 3 ms here; an owlrl closure takes ~0.6 s
+    assert "skiros:BenchLikeSkill" in fresh.sub_classes("skiros:Skill")
 
 
 # --- properties and individuals ---------------------------------------------------------------------------------

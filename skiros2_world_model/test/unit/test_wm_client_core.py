@@ -2,7 +2,6 @@
 join, error-text parsing, prefixes. Monitor messages are made by hand; no ROS master."""
 
 import logging
-import time
 
 import pytest
 
@@ -194,18 +193,19 @@ def test_forget_snapshot_refuses_server_answers_until_next_message(scene):
     assert cache.get("skiros:Product-1").label == "again"
 
 
-def test_warm_cache_get_costs_microseconds(scene):
+def test_warm_cache_get_decodes_once_and_hands_out_copies(scene):
+    """The message is decoded on the first get only (its speed: bench/bench_world_model.py); callers get copies."""
     cache, chain = scene
     props = {f"skiros:P{i}": float(i) for i in range(15)}
     cache.on_monitor(chain.msg("update", [element("skiros:Product-1", label="cup", props=props,
                                                   rels=[("skiros:Scene-0", "skiros:contain", "-1")])]))
-    cache.get("skiros:Product-1")
-    n = 5000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        cache.get("skiros:Product-1")
-    per_call = (time.perf_counter() - t0) / n
-    assert per_call < 100e-6, f"{per_call * 1e6:.1f} us per get"
+    first = cache.get("skiros:Product-1")
+    decoded = cache._elements["skiros:Product-1"]
+    first.setProperty("skiros:P0", 99.0)
+    again = cache.get("skiros:Product-1")
+    assert cache._elements["skiros:Product-1"] is decoded          # not decoded again
+    assert again is not first and again.getProperty("skiros:P0").value == 0.0
+    assert again.getProperty("skiros:P14").value == 14.0 and again.label == "cup"
 
 
 # --- grounding join --------------------------------------------------------------------------------
