@@ -37,6 +37,12 @@ from skiros2_world_model.core.world_model import WorldModel, WorldModelError
 __all__ = ["WorldModelServer", "main"]
 
 _TAG = "wm"
+
+
+class ShuttingDown(WorldModelError):
+    """A change requested after the server began to shut down."""
+
+
 _BAD_INPUT = (WorldModelError, OntologyError, DeserializationError, JournalError, ValueError, KeyError, TypeError)
 _SCENE = "scene"
 _FREEZE_EVERY = 1000  # changes between two gc.freeze() calls
@@ -253,6 +259,7 @@ class WorldModelServer:
         if self._stopped:
             return
         self._stopped = True
+        log.info(_TAG, f"Shutting down ({reason or 'requested'}): changes are refused from now on")
         self.wm.stop_reasoners()
         if self.journal is not None:
             clean = str(reason).startswith("signal")
@@ -271,7 +278,11 @@ class WorldModelServer:
                              relation=[relation] if relation is not None else [])
         self._snapshot_id = new_id
         if self._monitor is not None:
-            self._monitor.publish(msg)
+            try:
+                self._monitor.publish(msg)
+            except rospy.ROSException:
+                if not self._stopped:       # a change that was under way when shutdown closed the topic
+                    raise
 
     def _relation_msg(self, s, p, d):
         key = (s, p, d)
@@ -345,9 +356,19 @@ class WorldModelServer:
             return [cache.get(e.id) or self._element_msg(e) for e in elements]
         return [self._element_msg(e) for e in elements]
 
+    def _refuse_when_stopping(self):
+        """Raises ShuttingDown once shutdown began: changes then would reach neither the journal nor the monitor."""
+        if self._stopped:
+            raise ShuttingDown("the world model server is shutting down: nothing was changed")
+
+    @staticmethod
+    def _log_refusal(text, error):
+        """A refused request is a warning, except while shutting down (clients cleaning up then are expected)."""
+        (log.debug if isinstance(error, ShuttingDown) else log.warn)(_TAG, text)
+
     def _fail(self, service, error):
         text = f"{service}: {error}"
-        log.warn(_TAG, text)
+        self._log_refusal(text, error)
         return rospy.ServiceException(text)
 
     def _workspace_path(self, filename, must_exist=False) -> str:
@@ -387,6 +408,7 @@ class WorldModelServer:
 
     def _srv_modify(self, req):
         try:
+            self._refuse_when_stopping()
             elements = [msg2element(m) for m in req.elements]
             with self.lock:
                 wm = self._context(req.context)
@@ -415,10 +437,11 @@ class WorldModelServer:
     def _srv_set_relation(self, req):
         r = req.relation
         try:
+            self._refuse_when_stopping()
             self.wm.set_relation(r.subjectId, r.predicate, r.objectId, req.value, req.author)
             return srvs.WmSetRelationResponse(ok=True)
         except _BAD_INPUT as e:
-            log.warn(_TAG, f"scene/set_relation {r.subjectId}-{r.predicate}-{r.objectId} refused: {e}")
+            self._log_refusal(f"scene/set_relation {r.subjectId}-{r.predicate}-{r.objectId} refused: {e}", e)
             return srvs.WmSetRelationResponse(ok=False)
 
     def _srv_query_relations(self, req):
@@ -435,6 +458,7 @@ class WorldModelServer:
         try:
             ctx = req.context or _SCENE
             if req.action == srvs.WoLoadAndSaveRequest.LOAD:
+                self._refuse_when_stopping()
                 path = self._workspace_path(req.filename, must_exist=True)
                 self._load(ctx, path)
             elif req.action == srvs.WoLoadAndSaveRequest.SAVE:
@@ -445,7 +469,7 @@ class WorldModelServer:
             log.info(_TAG, f"load_and_save: {req.action} {ctx} {path}")
             return srvs.WoLoadAndSaveResponse(ok=True)
         except (*_BAD_INPUT, OSError) as e:
-            log.warn(_TAG, f"load_and_save {req.action} {req.filename!r} (context {req.context!r}) refused: {e}")
+            self._log_refusal(f"load_and_save {req.action} {req.filename!r} (context {req.context!r}) refused: {e}", e)
             return srvs.WoLoadAndSaveResponse(ok=False)
 
     def _load(self, ctx, path):
@@ -496,6 +520,7 @@ class WorldModelServer:
 
     def _srv_ontology_modify(self, req):
         try:
+            self._refuse_when_stopping()
             ctx = req.context
             if ctx == _SCENE or ctx in self.contexts:
                 raise ValueError(f"context {ctx!r} holds individuals: change it with wm/modify and "
@@ -516,7 +541,7 @@ class WorldModelServer:
                     self.journal.record_ontology(ontology_record(ctx, statements))
             return srvs.WoModifyResponse(ok=True)
         except _BAD_INPUT as e:
-            log.warn(_TAG, f"ontology/modify (context {req.context!r}, author {req.author!r}) refused: {e}")
+            self._log_refusal(f"ontology/modify (context {req.context!r}, author {req.author!r}) refused: {e}", e)
             return srvs.WoModifyResponse(ok=False)
 
     def _srv_lock(self, req):
