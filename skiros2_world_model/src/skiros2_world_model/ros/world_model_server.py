@@ -281,7 +281,7 @@ class WorldModelServer:
             try:
                 self._monitor.publish(msg)
             except rospy.ROSException:
-                if not self._stopped:       # a change that was under way when shutdown closed the topic
+                if not self._stopping():    # a change that was under way when shutdown closed the topic
                     raise
 
     def _relation_msg(self, s, p, d):
@@ -356,9 +356,13 @@ class WorldModelServer:
             return [cache.get(e.id) or self._element_msg(e) for e in elements]
         return [self._element_msg(e) for e in elements]
 
+    def _stopping(self):
+        """True once shutdown was requested (rospy closes the topics before the shutdown hooks run)."""
+        return self._stopped or rospy.core.is_shutdown_requested()
+
     def _refuse_when_stopping(self):
         """Raises ShuttingDown once shutdown began: changes then would reach neither the journal nor the monitor."""
-        if self._stopped:
+        if self._stopping():
             raise ShuttingDown("the world model server is shutting down: nothing was changed")
 
     @staticmethod
