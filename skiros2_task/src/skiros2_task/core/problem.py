@@ -1,0 +1,204 @@
+"""Problem generation: objects, initial state and goal from the world model (reference §6.2).
+
+- Objects: the world-model instances of every action parameter class (subclasses included), each under its
+  own class (the type tree of :meth:`PlanningDomain.build` places it under the parameter classes), plus the
+  elements the goal names.
+- Initial state: ``relation`` predicates from the scene relations (sub-properties included: the interface's
+  ``get_relations`` answers them); ``abstract_relation`` predicates from the ontology's class restrictions
+  between the objects' types; unary predicates from the objects' properties; ``has-skill-<label>`` for the
+  robots that have the skill. The complement facts of the
+  compiled negative preconditions and goals are added by :mod:`skiros2_task.core.negation`.
+- Goal: :func:`skiros2_task.core.goals.parse_goals`, ``forall`` expanded over the instances of its types.
+  Template individuals as goal objects (the original's abstract objects, tokens without ``-``) are not
+  supported: a :class:`GoalError` names them.
+
+Relations owned by a reasoner (computed, not stored) are not read (limitation).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+from skiros2_common.core.conditions import AbstractConditionRelation
+from skiros2_common.core.params import ParamHandler, ParamTypes
+from skiros2_common.core.world_element import Element
+from skiros2_task.core.domain import PlanningDomain
+from skiros2_task.core.goals import Forall, GoalError, parse_goals
+from skiros2_task.core.negation import compile_negations
+from skiros2_task.core.pddl import Domain, Literal, Problem
+
+__all__ = ["GoalError", "PlanningTask", "generate_problem"]
+
+
+@dataclass
+class PlanningTask:
+    """A STRIPS domain and problem ready for the planner, and what maps a plan back to the world model.
+
+    Attributes:
+        domain: the compiled domain (complement predicates included).
+        problem: the compiled problem.
+        elements: object name (world-model id) -> Element.
+        complements: predicate -> its complement predicate (see :mod:`skiros2_task.core.negation`).
+        planning_domain: the domain generation result (sources, skipped conditions, skill types).
+    """
+
+    domain: Domain
+    problem: Problem
+    elements: dict[str, Element] = field(default_factory=dict)
+    complements: dict[str, str] = field(default_factory=dict)
+    planning_domain: PlanningDomain | None = None
+
+    def action_keys(self, label: str) -> list[str]:
+        """The parameter keys of an action (skill label), in the order of a plan step's arguments."""
+        return self.domain.actions[label].keys
+
+
+def _get_element(wmi, eid):
+    try:
+        return wmi.get_element(eid)
+    except Exception:  # WmException: no such element
+        return None
+
+
+class _ProblemBuilder:
+    def __init__(self, wmi, pdomain: PlanningDomain):
+        self.wmi = wmi
+        self.pdomain = pdomain
+        self.elements: dict[str, Element] = {}
+        self._subs: dict[str, set] = {}
+
+    def sub_classes(self, cls):
+        found = self._subs.get(cls)
+        if found is None:
+            found = self._subs[cls] = set(self.wmi.get_sub_classes(cls))
+        return found
+
+    def add_instances(self, cls):
+        for e in self.wmi.resolve_elements(Element(cls)):
+            self.elements.setdefault(e.id, e)
+
+    def instances(self, cls):
+        self.add_instances(cls)
+        subs = self.sub_classes(cls)
+        return [eid for eid, e in self.elements.items() if e.type in subs]
+
+    def predicate(self, name, part):
+        preds = self.pdomain.sources
+        if name in preds:
+            return name
+        lower = {p.lower(): p for p in preds}
+        if name.lower() in lower:
+            return lower[name.lower()]
+        known = ", ".join(sorted(preds)) or "none (no skill has usable conditions)"
+        raise GoalError(f"goal {part}: unknown predicate '{name}'; the skills' predicates are: {known}")
+
+    def object(self, token, part):
+        if token in self.elements:
+            return token
+        e = _get_element(self.wmi, token)
+        if e is not None:
+            self.elements[e.id] = e
+            return e.id
+        if "-" not in token.split(":", 1)[-1]:
+            raise GoalError(f"goal {part}: '{token}' is not a world-model element; template individuals as "
+                            "goal objects (abstract objects) are not supported: name an element id such as "
+                            "skiros:LargeBox-80")
+        raise GoalError(f"goal {part}: no element '{token}' in the world model")
+
+    def facts(self, goal, binding, out):
+        if isinstance(goal, Forall):
+            domains = []
+            for _var, cls in goal.variables:
+                try:
+                    domains.append(self.instances(cls))
+                except Exception as e:  # an unknown class
+                    raise GoalError(f"goal forall over {cls}: {e}") from None
+            names = [v for v, _ in goal.variables]
+            for values in itertools.product(*domains):
+                inner = dict(binding, **dict(zip(names, values, strict=True)))
+                for g in goal.body:
+                    self.facts(g, inner, out)
+            return
+        part = "(" + " ".join((goal.predicate,) + goal.args) + ")"
+        name = self.predicate(goal.predicate, part)
+        arity = self.pdomain.sources[name].arity
+        if arity != len(goal.args):
+            raise GoalError(f"goal {part}: {name} takes {arity} argument(s), not {len(goal.args)}")
+        args = tuple(binding[a] if a.startswith("?") else self.object(a, part) for a in goal.args)
+        lit = Literal(name, args, goal.positive)
+        if lit not in out:
+            out.append(lit)
+
+    def init(self, domain: Domain, objects):
+        init = []
+        for name, source in self.pdomain.sources.items():
+            pred = domain.predicates.get(name)
+            if pred is None:
+                continue
+            candidates = [[o for o in objects if domain.is_a(objects[o], types)] for types in pred.arg_types]
+            if source.kind == "relation":
+                allowed = [set(c) for c in candidates]
+                for r in self.wmi.get_relations("", source.iri, ""):
+                    s, d = r["src"], r["dst"]
+                    if s in allowed[0] and d in allowed[1]:
+                        lit = Literal(name, (s, d))
+                        if lit not in init:
+                            init.append(lit)
+            elif source.kind == "abstract_relation":
+                init.extend(self._abstract(name, source, candidates))
+            elif source.kind == "has_skill":
+                robots = self.pdomain.skill_robots.get(source.value, set())
+                init.extend(Literal(name, (o,)) for o in candidates[0] if o in robots)
+            else:
+                for o in candidates[0]:
+                    e = self.elements[o]
+                    if source.kind == "property_value":
+                        holds = e.hasProperty(source.iri, source.value)
+                    else:
+                        holds = e.hasProperty(source.iri, not_none=True)
+                    if holds:
+                        init.append(Literal(name, (o,)))
+        return init
+
+    def _abstract(self, name, source, candidates):
+        cond = AbstractConditionRelation(name, source.iri, "Subject", "Object", True)
+        cache, out = {}, []
+        for s, d in itertools.product(*candidates):
+            key = (self.elements[s].type, self.elements[d].type)
+            if key not in cache:
+                ph = ParamHandler()
+                ph.addParam("Subject", self.elements[s], ParamTypes.Required)
+                ph.addParam("Object", self.elements[d], ParamTypes.Required)
+                cache[key] = cond.evaluate(ph, self.wmi)
+            if cache[key]:
+                out.append(Literal(name, (s, d)))
+        return out
+
+
+def generate_problem(wmi, pdomain: PlanningDomain, goals, name="p01") -> PlanningTask:
+    """The planning task for ``goals`` in the current world model.
+
+    Args:
+        wmi: the world model interface (``resolve_elements``, ``get_element``, ``get_relations``,
+            ``get_sub_classes``; ``query_ontology`` for abstract relations).
+        pdomain: :func:`skiros2_task.core.domain.generate_domain`'s result.
+        goals: a goal string (or a list of them), see :mod:`skiros2_task.core.goals`.
+        name: the problem name.
+
+    Raises:
+        GoalError: a malformed goal, an unknown predicate or element, a template individual as goal object.
+    """
+    parsed = parse_goals(goals)
+    builder = _ProblemBuilder(wmi, pdomain)
+    for cls in pdomain.param_classes:
+        builder.add_instances(cls)
+    goal = []
+    for g in parsed:
+        builder.facts(g, {}, goal)
+    objects = {eid: e.type for eid, e in builder.elements.items()}
+    domain = pdomain.build(builder.sub_classes, set(objects.values()))
+    init = builder.init(domain, objects)
+    problem = Problem(name, objects, init, goal)
+    domain, problem, complements = compile_negations(domain, problem)
+    return PlanningTask(domain, problem, builder.elements, complements, pdomain)

@@ -1,0 +1,94 @@
+"""The task planner tests' world: an in-process world model (the real world model core, as the skill engine
+tests use it) with skills registered the way the skill manager registers them, and pick-and-place scenes.
+
+The world models here use their own copy of the ontologies, so the skill classes added to it do not leak into
+the other packages' tests that share ``local_wmi.shared_ontology()``. ``skiros2_skill/test/lib`` must be on
+``sys.path`` (the tests' conftest puts it there).
+"""
+
+import local_wmi
+import task_test_skills
+
+from skiros2_common.core.world_element import SELF
+from skiros2_skill.ros.utils import SkillHolder
+from skiros2_world_model.core.ontology import Ontology
+from skiros2_world_model.core.world_model import WorldModel
+
+_ONTOLOGY = None
+
+
+def task_ontology():
+    """The project's ontologies, loaded once for the task planner tests."""
+    global _ONTOLOGY
+    if _ONTOLOGY is None:
+        _ONTOLOGY = Ontology()
+        _ONTOLOGY.load_directory(local_wmi.OWL_DIR)
+    return _ONTOLOGY
+
+
+class TaskWorldModel(local_wmi.LocalWorldModelInterface):
+    """``LocalWorldModelInterface`` on the tests' own ontology; ``add_element`` also writes local relations
+    (to Element objects not yet in the world model) as the ROS WorldModelInterface does."""
+
+    def __init__(self):
+        type(self)._count += 1
+        self.ontology = task_ontology()
+        self.wm = WorldModel(self.ontology, f"taskscene{type(self)._count}")
+        self.wm.reset()
+        self.calls = {}
+
+    def add_element(self, e, context_id="scene"):
+        pending, e._local_relations = e._local_relations, []
+        super().add_element(e, context_id)
+        for r in pending:
+            other = r["dst"]
+            other.addRelation(e.id, r["type"], SELF, r["state"], r["abstract"])
+            self.add_element(other, context_id)
+        return e
+
+    def add_class(self, cls, parent):
+        self.ontology.add_triples([(cls, "rdf:type", "owl:Class"), (cls, "rdfs:subClassOf", parent)])
+        return True
+
+    def register_skill(self, robot, description, label, manager="/test_robot"):
+        """Registers a skill of ``robot`` as ``SkillManager.add_skill`` does; returns its SkillHolder."""
+        self.add_class("skiros:TaskTestSkills", "skiros:Skill")
+        self.add_class(description.type, "skiros:TaskTestSkills")
+        description.label = label
+        e = description.toElement()
+        e.addRelation(robot.id, "skiros:hasSkill", SELF)
+        self.add_element(e)
+        return SkillHolder(manager, description.type, label, description.params)
+
+
+class Scene:
+    """A pick-and-place scene: a robot with an arm and a gripper at a table, a box and locations, products.
+
+    Attributes: ``wmi``, ``robot``, ``arm``, ``gripper``, ``table``, ``box``, ``locations`` (all),
+    ``products``, ``skills`` (label -> SkillHolder).
+    """
+
+    def __init__(self, n_products=2, n_locations=0, skills=("drive", "pick", "place")):
+        w = self.wmi = TaskWorldModel()
+        self.table = w.add("skiros:Location", "table", {"skiros:FrameId": "table"})
+        self.box = w.add("skiros:LargeBox", "box", {"skiros:FrameId": "box"})
+        self.locations = [self.table, self.box] + [
+            w.add("skiros:Location", f"spot{i}", {"skiros:FrameId": f"spot{i}"}) for i in range(n_locations)]
+        self.robot = w.add("cora:Robot", "skiros:test_robot", {"skiros:SkillMgr": "test_robot"},
+                           [("skiros:at", self.table.id)])
+        self.arm = w.add("rparts:ArmDevice", "arm", {"skiros:StateProperty": "Idle"})
+        self.gripper = w.add("rparts:GripperEffector", "gripper", {"skiros:ContainerState": "Empty"})
+        w.set_relation(self.robot.id, "skiros:hasA", self.arm.id)
+        w.set_relation(self.arm.id, "skiros:hasA", self.gripper.id)
+        self.products = []
+        spots = [self.table] + self.locations[2:]
+        for i in range(n_products):  # spread over the table and the extra locations (none in the box)
+            where = spots[i % len(spots)]
+            self.products.append(w.add("skiros:Product", f"product{i}", {"skiros:Weight": 1.0}))
+            w.set_relation(where.id, "skiros:contain", self.products[-1].id)
+        self.skills = {}
+        descriptions = {"drive": task_test_skills.Drive, "pick": task_test_skills.Pick,
+                        "place": task_test_skills.Place, "wait": task_test_skills.Wait,
+                        "inspect": task_test_skills.Inspect}
+        for label in skills:
+            self.skills[label] = w.register_skill(self.robot, descriptions[label](), label)
