@@ -120,6 +120,7 @@ def test_snapshot_then_more_records(tmp_path):
     journal.attach(wm)
     some_changes(wm)
     wm.add_element(product("late"))
+    journal.wait_for_snapshots()   # as after a crash: nothing writes while the next process reads
     _, wm2, _ = resume(tmp_path)
     assert snapshot(wm2) == snapshot(wm)
 
@@ -201,6 +202,7 @@ def test_ontology_changes_are_replayed_first(tmp_path):
             "owl:Class")), sub_class]))
     for i in range(3):  # compactions carry the ontology records in the snapshot
         wm.add_element(Element("skiros:MySkill", f"s{i}"))
+    journal.wait_for_snapshots()
     onto2, wm2, _ = resume(tmp_path)
     assert "skiros:MySkill" in onto2.sub_classes("skiros:Skill")
     assert len(wm2.resolve_elements(Element("skiros:Skill"))) == 3
@@ -261,5 +263,6 @@ def test_many_records(tmp_path, fsync):
         e = wm.add_element(product(f"p{i}"))
         if i % 2:
             wm.remove_element(e.id)
+    journal.wait_for_snapshots()   # as after a crash: nothing writes while the next process reads
     _, wm2, _ = resume(tmp_path)
     assert snapshot(wm2) == snapshot(wm)

@@ -336,6 +336,11 @@ class Journal:
                 log.error(_TAG, self._failed)
             finally:
                 done.set()
+                self._jobs.task_done()
+
+    def wait_for_snapshots(self):
+        """Blocks until every snapshot handed to the background writer is on disk (and its segments deleted)."""
+        self._jobs.join()
 
     def close(self, clean: bool = True):
         """Final compaction (marked closed when ``clean``: the next start of this key begins afresh unless
