@@ -5,3 +5,6 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 
 catkin_package()
+
+catkin_install_python(PROGRAMS nodes/task_manager_node
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -13,9 +13,7 @@
        workspace_dir          folder of the user's ontologies and scenes (default skiros2/owl).
        init_scene             scene file (*.turtle) loaded at start, relative to workspace_dir.
        skill_mgr_on           start the skill manager (default true).
-       task_mgr_on            start the task manager. The original's default is true, but the task manager
-                              (skiros2_task, task_mgr.launch) does not exist yet: default false until it does;
-                              set it to true (and make this the default) once skiros2/launch/task_mgr.launch exists.
+       task_mgr_on            start the task manager (task_mgr.launch: node "tm", action /tm/task_plan; default true).
        tick_rate              ticks per second of the skill manager (new; default 25).
        markers                RViz interactive markers for the world-model elements with a pose, which write
                               dragged poses back to the world model (new; default true). -->
@@ -32,7 +30,7 @@
   <arg name="workspace_dir" default="$(find skiros2)/owl"/>
   <arg name="init_scene" default=""/>
   <arg name="skill_mgr_on" default="true"/>
-  <arg name="task_mgr_on" default="false"/>
+  <arg name="task_mgr_on" default="true"/>
   <arg name="tick_rate" default="25.0"/>
   <arg name="markers" default="true"/>
 
@@ -60,9 +58,10 @@
     <arg name="tick_rate" value="$(arg tick_rate)"/>
   </include>
 
-  <!-- The task manager: only when task_mgr_on (false until skiros2_task provides task_mgr.launch). -->
   <include if="$(arg task_mgr_on)" file="$(find skiros2)/launch/task_mgr.launch">
     <arg name="deploy" value="$(arg deploy)"/>
+    <arg name="debug" value="$(arg debug)"/>
+    <arg name="verbose" value="$(arg verbose)"/>
   </include>
 
   <node if="$(arg markers)" name="wm_markers" pkg="skiros2_world_model" type="marker_server_node" respawn="true"

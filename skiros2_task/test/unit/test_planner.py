@@ -85,6 +85,29 @@ def test_a_timeout_kills_the_planner(tmp_path):
     assert planner.last_stats.process < 5
 
 
+def test_cancel_kills_the_planner_and_a_later_call_plans_again(tmp_path):
+    import threading
+
+    scene = Scene(n_products=120, n_locations=3)
+    task = _task(scene, f"(forall (?x - skiros:Product) (skiros:contain {scene.box.id} ?x))")
+    planner = PyperplanPlanner(timeout=300, directory=str(tmp_path))
+    started = threading.Event()
+    run = planner._run
+
+    def _run(*args):  # cancel once the planner child is running
+        threading.Thread(target=lambda: (started.wait(), planner.cancel()), daemon=True).start()
+        started.set()
+        return run(*args)
+
+    planner._run = _run
+    with pytest.raises(PlanningError, match="cancelled") as info:
+        planner.plan(task)
+    assert info.value.reason == "cancelled"
+    planner._run = run
+    small = Scene(n_products=1)
+    assert planner.plan(_task(small, f"(skiros:contain {small.box.id} {small.products[0].id})"))
+
+
 def _huge_grounding(n=60):
     """An action with four parameters of one type and no static precondition: n**4 ground operators."""
     domain = Domain("huge", types={"T": ROOT_TYPE})

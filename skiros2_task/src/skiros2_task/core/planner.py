@@ -20,6 +20,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -37,8 +38,8 @@ class PlanningError(Exception):
     """Planning failed.
 
     Attributes:
-        reason: ``unsolvable``, ``timeout``, ``memory``, ``parse_error``, ``pddl`` (the model cannot be written)
-            or ``error``.
+        reason: ``unsolvable``, ``timeout``, ``memory``, ``parse_error``, ``pddl`` (the model cannot be written),
+            ``cancelled`` (:meth:`PyperplanPlanner.cancel`) or ``error``.
         directory: the folder holding the domain and problem files (kept for debugging), or None.
     """
 
@@ -86,6 +87,13 @@ class PyperplanPlanner:
         self.directory = directory
         self.python = python or sys.executable
         self.last_stats = PlannerStats()
+        self._cancel = threading.Event()
+
+    def cancel(self):
+        """Stops a running :meth:`plan` from another thread: its child is killed and it raises
+        ``PlanningError`` with reason ``cancelled``. Called while no plan runs, it cancels the next call (at
+        once); each cancel stops one call."""
+        self._cancel.set()
 
     def write(self, task: PlanningTask, directory: str) -> tuple[str, str, NameMap]:
         """Writes the task's domain and problem files; returns their paths and the name map.
@@ -144,12 +152,15 @@ class PyperplanPlanner:
     def _run(self, domain_file, problem_file, directory, stats):
         cmd = [self.python, _WORKER, domain_file, problem_file, str(self.memory_limit)]
         start = time.perf_counter()
+        child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=self.timeout, check=False)
-        except subprocess.TimeoutExpired:
-            stats.process = time.perf_counter() - start
-            raise PlanningError("timeout", f"Planning timed out after {self.timeout:g} s (pyperplan, greedy "
-                                           "best-first with hFF); the problem may be too large", directory) from None
+            out, err = self._wait(child, directory, stats, start)
+        except BaseException:
+            if child.poll() is None:  # an interrupt: never leave the child behind
+                child.kill()
+                child.communicate()
+            raise
+        proc = subprocess.CompletedProcess(cmd, child.returncode, out, err)
         stats.process = time.perf_counter() - start
         answer = None
         for line in reversed(proc.stdout.splitlines()):
@@ -180,6 +191,29 @@ class PyperplanPlanner:
             raise PlanningError("parse_error", f"pyperplan rejected the PDDL files: {answer.get('message')}",
                                 directory)
         raise PlanningError("error", f"The planner failed: {answer.get('message')}", directory)
+
+    def _wait(self, child, directory, stats, start):
+        """The child's (stdout, stderr); kills it at the timeout or on :meth:`cancel`."""
+        deadline = time.monotonic() + self.timeout
+        while True:
+            if self._cancel.is_set():
+                child.kill()
+                child.communicate()
+                self._cancel.clear()
+                stats.process = time.perf_counter() - start
+                raise PlanningError("cancelled", "Planning was cancelled", directory)
+            try:
+                out, err = child.communicate(timeout=max(0.0, min(0.1, deadline - time.monotonic())))
+                return out, err
+            except subprocess.TimeoutExpired:
+                if time.monotonic() < deadline:
+                    continue
+                child.kill()
+                child.communicate()
+                stats.process = time.perf_counter() - start
+                raise PlanningError("timeout", f"Planning timed out after {self.timeout:g} s (pyperplan, greedy "
+                                               "best-first with hFF); the problem may be too large",
+                                    directory) from None
 
     @staticmethod
     def _step(tokens, names, directory):
