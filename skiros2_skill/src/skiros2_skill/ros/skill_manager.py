@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import collections
 import copy
-import signal
 import threading
 import time
 
@@ -855,35 +854,7 @@ class SkillManagerNode:
 
 def main(argv=None):
     """Entry point of ``skill_manager_node``: runs until SIGINT/SIGTERM, then removes its skills and exits."""
-    import rospy
-
+    from skiros2_common.ros.node_main import run_node
     from skiros2_world_model.ros.world_model_interface import WmException
 
-    rospy.init_node("skill_mgr", argv=argv, disable_signals=True)
-    stop = threading.Event()
-
-    def _on_signal(signum, _frame):
-        stop.set()
-
-    signal.signal(signal.SIGINT, _on_signal)
-    signal.signal(signal.SIGTERM, _on_signal)
-    try:
-        node = SkillManagerNode(stop)
-    except WmException as exc:
-        log.fatal(_TAG, f"{rospy.get_name()} cannot start: {exc}")
-        rospy.signal_shutdown("no world model")
-        return 1
-    except Exception as exc:
-        import traceback
-
-        log.fatal(_TAG, f"{rospy.get_name()} cannot start: {type(exc).__name__}: {exc}\n{traceback.format_exc()}")
-        rospy.signal_shutdown("start failed")
-        return 1
-    while not stop.wait(0.5):
-        if rospy.is_shutdown():
-            break
-    try:
-        node.shutdown()
-    finally:
-        rospy.signal_shutdown("skill manager stopped")
-    return 0
+    return run_node("skill_mgr", SkillManagerNode, argv, expected=(WmException,), tag=_TAG)

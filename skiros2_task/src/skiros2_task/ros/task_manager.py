@@ -24,7 +24,6 @@ Parameters (private):
 from __future__ import annotations
 
 import os
-import signal
 import threading
 import time
 
@@ -209,37 +208,24 @@ def main(argv=None):
     """Entry point of ``task_manager_node``: runs until SIGINT/SIGTERM."""
     import rospy
 
+    from skiros2_common.ros.node_main import run_node
     from skiros2_skill.ros.skill_layer_interface import SkillLayerInterface
     from skiros2_world_model.ros.world_model_interface import WmException, WorldModelInterface
 
-    rospy.init_node("tm", argv=argv, disable_signals=True)
-    if rospy.get_param("~verbose", False):
-        log.set_level("debug")
-    stop = threading.Event()
+    class _Node:
+        def __init__(self, _stop):
+            if rospy.get_param("~verbose", False):
+                log.set_level("debug")
+            name = rospy.get_name().lstrip("/")
+            self.sli = SkillLayerInterface(name)
+            self.tm = TaskManager(WorldModelInterface(name), self.sli,
+                                  timeout=rospy.get_param("~planner_timeout", DEFAULT_TIMEOUT),
+                                  memory_limit=rospy.get_param("~planner_memory_limit", DEFAULT_MEMORY_LIMIT),
+                                  workspace=rospy.get_param("~workspace_dir", "") or None,
+                                  agents_timeout=rospy.get_param("~agents_timeout", 5.0))
 
-    def _on_signal(signum, _frame):
-        stop.set()
+        def shutdown(self):
+            self.tm.shutdown()
+            self.sli.shutdown()
 
-    signal.signal(signal.SIGINT, _on_signal)
-    signal.signal(signal.SIGTERM, _on_signal)
-    name = rospy.get_name()
-    try:
-        wmi = WorldModelInterface(name.lstrip("/"))
-        sli = SkillLayerInterface(name.lstrip("/"))
-        tm = TaskManager(wmi, sli, timeout=rospy.get_param("~planner_timeout", DEFAULT_TIMEOUT),
-                         memory_limit=rospy.get_param("~planner_memory_limit", DEFAULT_MEMORY_LIMIT),
-                         workspace=rospy.get_param("~workspace_dir", "") or None,
-                         agents_timeout=rospy.get_param("~agents_timeout", 5.0))
-    except WmException as exc:
-        log.fatal(_TAG, f"{name} cannot start: {exc}")
-        rospy.signal_shutdown("no world model")
-        return 1
-    while not stop.wait(0.5):
-        if rospy.is_shutdown():
-            break
-    try:
-        tm.shutdown()
-        sli.shutdown()
-    finally:
-        rospy.signal_shutdown("task manager stopped")
-    return 0
+    return run_node("tm", _Node, argv, expected=(WmException,), tag=_TAG)
