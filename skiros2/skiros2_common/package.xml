@@ -10,6 +10,7 @@
   <buildtool_depend condition="$ROS_PYTHON_VERSION == 3">python3-setuptools</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosgraph</exec_depend>
+  <exec_depend>actionlib</exec_depend>
   <exec_depend>skiros2_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>

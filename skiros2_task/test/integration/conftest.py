@@ -118,8 +118,9 @@ def build_scene(wmi, n_products=1, prefix=""):
 def assign(client, goals, timeout=60.0):
     """Sends an AssignTask goal and waits for its end; returns (actionlib state, result)."""
     import skiros2_msgs.msg as msgs
+    from skiros2_common.ros.actions import send_goal
 
-    client.send_goal(msgs.AssignTaskGoal(author="test", goals=goals))
+    send_goal(client, msgs.AssignTaskGoal(author="test", goals=goals))  # never misses a result that comes at once
     assert client.wait_for_result(_duration(timeout)), f"no AssignTask result for {goals!r} within {timeout} s"
     return client.get_state(), client.get_result()
 

@@ -55,9 +55,12 @@ from skiros2_common.core.primitive import PrimitiveBase
 try:  # the module imports without ROS, so that libraries using it can be inspected anywhere
     import rospy
     from actionlib.simple_action_client import SimpleGoalState
+
+    from skiros2_common.ros.actions import send_goal
 except ImportError:  # pragma: no cover - ROS is installed wherever the skill runs
     rospy = None
     SimpleGoalState = None
+    send_goal = None
 
 __all__ = ["PrimitiveActionClient", "goal_status_name"]
 
@@ -250,7 +253,7 @@ class PrimitiveActionClient(PrimitiveBase):
                 return
             _put_latest(res, lock, (status, result))
 
-        self.client.send_goal(goal, done_cb=done_cb, feedback_cb=feedback_cb)
+        send_goal(self.client, goal, done_cb=done_cb, feedback_cb=feedback_cb)
         self._goal_sent = True
 
     def _cancel(self):

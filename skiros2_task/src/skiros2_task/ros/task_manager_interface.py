@@ -51,8 +51,10 @@ class TaskManagerInterface:
 
         if not self._client.wait_for_server(rospy.Duration(wait)):
             return False
-        self._client.send_goal(self._msgs.AssignTaskGoal(author=self._author, goals=goals),
-                               done_cb=done_cb, feedback_cb=feedback_cb)
+        from skiros2_common.ros.actions import send_goal
+
+        send_goal(self._client, self._msgs.AssignTaskGoal(author=self._author, goals=goals), done_cb=done_cb,
+                  feedback_cb=feedback_cb)
         return True
 
     def preempt(self):
