@@ -5,3 +5,13 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 
 catkin_package()
+
+# The example's ontologies and scenes (owl/, the world model's workspace_dir) and its launch files
+install(DIRECTORY launch owl DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
+  find_package(skiros2_common REQUIRED)
+  skiros2_add_pytests(test)
+endif()

@@ -8,6 +8,8 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <buildtool_depend condition="$ROS_PYTHON_VERSION == 3">python3-setuptools</buildtool_depend>
+  <exec_depend>skiros2</exec_depend>
+  <exec_depend>skiros2_task</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
@@ -18,4 +20,5 @@
   <exec_depend>skiros2_world_model</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>roslaunch</test_depend>
 </package>

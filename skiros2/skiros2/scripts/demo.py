@@ -1,4 +1,6 @@
-"""The SkiROS2 demo, headless: a world model and a skill manager, a scene, a skill with an inferred parameter.
+"""The SkiROS2 demo, headless: a world model and a skill manager, a scene, a skill with an inferred parameter,
+then task planning: the task manager plans a goal with the planning example's skills (skiros2_examples), and the
+task_plan skill runs the plan.
 
 Started by demo.sh (which sets up the workspace first). Everything runs on a private roscore on a free
 port and is stopped at the end; pass --keep to leave it running until Ctrl-C.
@@ -13,6 +15,9 @@ import tempfile
 import time
 
 from skiros2_common.testing import NodeProcess, RosMaster
+
+LIBRARIES = ["skiros2_examples", "skiros2_std_skills"]
+SKILLS = ["wait", "wm_move_object", "wm_set_relation", "task_plan", "drive_fake", "pick_fake", "place_fake"]
 
 
 def step(text):
@@ -42,9 +47,10 @@ def demo(master, logs, started):
     from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 
     env = master.env
-    step("Starting the world model (node /wm, with the spatial reasoner) and the skill manager of robot test_robot")
+    step("Starting the world model (node /wm, with the spatial reasoner), the skill manager of robot test_robot "
+         "(standard skills and the planning example's drive/pick/place) and the task manager /tm")
     system = NodeProcess(["roslaunch", "--wait", "skiros2", "skiros.launch", "robot_name:=test_robot",
-                          "libraries_list:=[skiros2_std_skills]", "skill_list:=[wait, wm_move_object]"],
+                          f"libraries_list:=[{', '.join(LIBRARIES)}]", f"skill_list:=[{', '.join(SKILLS)}]"],
                          env, os.path.join(logs, "skiros.launch.log")).start()
     started.append(system)
     os.environ.update(env)
@@ -94,6 +100,54 @@ def demo(master, logs, started):
          f"SELECT ?container WHERE {{ ?container skiros:contain {cube.id} . }}"], env)
     wait_until(lambda: tf_buffer.can_transform(boxes[1].id, cube.id, rospy.Time(0)), 10, "the moved frame")
     print(f"{cube.id} is now published in the frame of {boxes[1].id}")
+
+    plan_and_run(env, wmi, f"(skiros:contain {boxes[0].id} {cube.id})", cube)
+
+
+def describe(holder):
+    """One plan step as text: the skill and its parameters that name world-model elements."""
+    from skiros2_common.core.world_element import Element
+
+    args = []
+    for key, param in holder.ph.items():
+        value = param.value if param.values else None
+        if key != "Robot" and isinstance(value, Element) and value.id:
+            args.append(f"{key}={value.id}")
+    return f"{holder.name}({', '.join(args)})"
+
+
+def plan_and_run(env, wmi, goal, cube):
+    """Task planning: ask the task manager for a plan of ``goal``, then let the task_plan skill plan and run it."""
+    from skiros2_common.core.world_element import Element
+    from skiros2_skill.ros.utils import deserialize_skill
+    from skiros2_task.ros.task_manager_interface import TaskManagerInterface
+
+    robot = wmi.get_element(wmi.resolve_element(Element("cora:Robot", "skiros:test_robot")).id)
+    at = [r["dst"] for r in robot.getRelations("-1", "skiros:at")]
+    step(f"Task planning, goal {goal}: the robot is at {', '.join(at) or 'nowhere'}; "
+         "the planning skills drive_fake, pick_fake and place_fake describe their effects")
+    tm = TaskManagerInterface(author="demo", wait=30.0)
+    if not tm.plan(goal, wait=30.0):
+        raise RuntimeError("the task manager /tm/task_plan does not answer")
+    result = tm.wait_for_result(60.0)
+    if result is None or result.progress_code != 3:
+        raise RuntimeError(f"no plan: {result.progress_message if result else 'no answer within 60 s'}")
+    plan = deserialize_skill(result.progress_message)
+    print("the task manager's plan (PDDL from the world model, solved by the planner):")
+    for i, holder in enumerate(plan.children, 1):
+        print(f"  {i}. {describe(holder)}")
+
+    step("Running skill task_plan with that goal: it plans again and executes the plan as its children")
+    code = run(["rosrun", "skiros2_skill", "skill", "run", "task_plan", f"Goal={goal}", "--manager", "test_robot",
+                "--timeout", "60"], env)
+    if code != 0:
+        raise RuntimeError(f"task_plan failed (exit code {code})")
+
+    step("The world model after the plan (SPARQL): where is the cube, where is the robot?")
+    run(["rosrun", "skiros2_world_model", "simple_query",
+         f"SELECT ?container WHERE {{ ?container skiros:contain {cube.id} . }}"], env)
+    run(["rosrun", "skiros2_world_model", "simple_query",
+         f"SELECT ?location WHERE {{ {robot.id} skiros:at ?location . }}"], env)
 
 
 def main():

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The SkiROS2 demo from nothing: sets up the workspace (idempotent), then runs demo.py headless.
+# The SkiROS2 demo from nothing: sets up the workspace (idempotent), then runs demo.py headless
+# (world model, skills, task planning).
 set -euo pipefail
 case "${1:-}" in
     -h|--help)
@@ -8,7 +9,9 @@ Usage: demo.sh [--keep]
 
 Sets up the workspace (setup.sh), then starts a private roscore, the world model and a skill
 manager, builds a scene, runs a skill whose start location is inferred from the world model, and
-shows the result (scene tree, tf frames, a SPARQL query). Everything is stopped at the end.
+shows the result (scene tree, tf frames, a SPARQL query). Then the task manager plans a goal with the
+planning example's skills (skiros2_examples), the task_plan skill runs the plan, and the world model
+shows the result. Everything is stopped at the end.
   --keep   leave the system running until Ctrl-C (e.g. to look at it in RViz)
 TXT
         exit 0 ;;

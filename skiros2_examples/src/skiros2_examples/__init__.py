@@ -1,1 +1,6 @@
-"""Examples of the SkiROS2 paper's use cases: a pybullet simulator node, robot and scene descriptions, example skill libraries and launch files."""
+"""Examples of the SkiROS2 paper's use cases (skill library ``skiros2_examples``).
+
+Holds :mod:`.planning_skills`, the planning example's Locate/Drive/Pick/Place descriptions and their fake
+implementations (launch file ``planning_example.launch``). The pybullet simulator and the other use cases are
+still to come.
+"""
