@@ -108,12 +108,28 @@ class RosMaster:
             pid = master_pid(self.uri)
             if pid is not None:
                 if parent_pid(pid) == self.proc.pid:          # rosmaster is a child of our roscore
+                    self._wait_for_rosout(deadline)           # roslaunch done: it now stops at once on SIGINT
                     return True
-                self.stop()                                   # another run's master holds the port
+                try:                                          # another run's master holds the port: roscore
+                    self.proc.wait(5.0)                       # says so and exits by itself
+                except subprocess.TimeoutExpired:
+                    pass
+                self.stop()
                 return False
             time.sleep(0.1)
         self.stop()
         raise RuntimeError(f"roscore did not answer on {self.uri} within {timeout} s")
+
+    def _wait_for_rosout(self, deadline):
+        proxy = xmlrpc.client.ServerProxy(self.uri)
+        while time.monotonic() < deadline:
+            try:
+                code, _, _ = proxy.lookupNode("/skiros2_testing", "/rosout")
+                if code == 1:
+                    return
+            except (OSError, xmlrpc.client.Error):
+                pass
+            time.sleep(0.05)
 
     def stop(self):
         if self.proc is not None:
