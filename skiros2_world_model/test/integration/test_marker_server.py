@@ -64,16 +64,18 @@ def wmi(nodes):
 
 
 class MarkerView:
-    """What an RViz display would know: the markers of the server, from its latched full state and its updates."""
+    """What an RViz display would know: the markers of the server, as RViz's client builds them: the latched full
+    state once (``update_full``), then the updates that come after it (by ``seq_num``)."""
 
     def __init__(self):
         self.markers = {}
         self.created = {}
+        self.init_seq = None
         self.sub = rospy.Subscriber("/wm_markers/update", InteractiveMarkerUpdate, self._on_update)
         self.init_sub = rospy.Subscriber("/wm_markers/update_full", InteractiveMarkerInit, self._on_init)
 
     def connected(self):
-        return self.sub.get_num_connections() > 0 and self.init_sub.get_num_connections() > 0
+        return self.sub.get_num_connections() > 0 and self.init_seq is not None
 
     def _add(self, markers):
         for m in markers:
@@ -81,9 +83,13 @@ class MarkerView:
             self.created.setdefault(m.name, time.monotonic())
 
     def _on_init(self, msg):
-        self._add(msg.markers)
+        if self.init_seq is None:          # later full states are for clients that connect later
+            self.init_seq = msg.seq_num
+            self._add(msg.markers)
 
     def _on_update(self, msg):
+        if self.init_seq is None or msg.seq_num <= self.init_seq:
+            return                          # already in the full state (or before it)
         self._add(msg.markers)
         for p in msg.poses:
             if p.name in self.markers:
