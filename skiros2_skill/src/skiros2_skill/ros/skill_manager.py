@@ -768,11 +768,11 @@ class SkillManagerNode:
 
     # --- topics ---------------------------------------------------------------------------------
     def _on_set_debug(self, msg):
-        debug = bool(msg.data)
-        if debug != self._debug:
+        debug, changed = bool(msg.data), bool(msg.data) != self._debug
+        self._debug = debug   # before the log line: who reads it may rely on the new mode
+        if changed:
             log.info(_TAG, "debug on: progress messages carry the parameters of every node" if debug else
                      "debug off")
-        self._debug = debug
 
     def _publish_tick(self):
         try:
