@@ -1,27 +1,53 @@
 """actionlib helpers.
 
 ``actionlib.SimpleActionClient.send_goal`` stores the new goal handle only after the goal is published. A server
-that answers at once (a goal refused or failed in a few milliseconds) can deliver the result before that: the
-client then ignores the transition ("Got a transition callback on a goal handle that we're not tracking"), the
-``done_cb`` is never called and ``wait_for_result`` never returns. :func:`send_goal` closes that gap.
+that answers at once can deliver a transition before that: the client ignores it ("Got a transition callback on
+a goal handle that we're not tracking"); when it was the result, ``done_cb`` is never called and
+``wait_for_result`` never returns. :func:`send_goal` sends the goal the same way, but holds back what arrives
+before the handle is stored and hands it over, in order, once it is.
 """
 
-from actionlib.action_client import CommState
-from actionlib.simple_action_client import SimpleGoalState
+import threading
+
+from actionlib.simple_action_client import SimpleActionClient, SimpleGoalState
 
 
 def send_goal(client, goal, done_cb=None, active_cb=None, feedback_cb=None):
-    """``client.send_goal(goal, ...)`` on a SimpleActionClient, replaying a transition it ignored meanwhile.
+    """``client.send_goal(goal, ...)`` for a SimpleActionClient, without losing early transitions or feedback.
 
-    Clients that are not SimpleActionClients (no goal handle to look at) are just asked to send the goal
-    (``active_cb`` is passed only when given: such clients may take ``done_cb`` and ``feedback_cb`` only).
+    Other clients (anything with a ``send_goal``) are just asked to send the goal (``active_cb`` is passed only
+    when given: such clients may take ``done_cb`` and ``feedback_cb`` only).
     """
-    extra = {"active_cb": active_cb} if active_cb is not None else {}
-    client.send_goal(goal, done_cb=done_cb, feedback_cb=feedback_cb, **extra)
-    gh = getattr(client, "gh", None)
-    machine = getattr(gh, "comm_state_machine", None)
-    if machine is None:
+    if not isinstance(client, SimpleActionClient):
+        extra = {"active_cb": active_cb} if active_cb is not None else {}
+        client.send_goal(goal, done_cb=done_cb, feedback_cb=feedback_cb, **extra)
         return
-    with machine.mutex:  # the client's callbacks run under this lock: no transition can interleave
-        if machine.state == CommState.DONE and client.simple_state != SimpleGoalState.DONE:
-            client._handle_transition(gh)
+    lock = threading.Lock()
+    early = []            # what came before the handle was stored, in order
+    stored = False
+
+    def on_transition(gh):
+        with lock:
+            if not stored:
+                early.append((client._handle_transition, (gh,)))
+                return
+        client._handle_transition(gh)
+
+    def on_feedback(gh, feedback):
+        with lock:
+            if not stored:
+                early.append((client._handle_feedback, (gh, feedback)))
+                return
+        client._handle_feedback(gh, feedback)
+
+    client.stop_tracking_goal()
+    client.done_cb, client.active_cb, client.feedback_cb = done_cb, active_cb, feedback_cb
+    client.simple_state = SimpleGoalState.PENDING
+    gh = client.action_client.send_goal(goal, on_transition, on_feedback)
+    with gh.comm_state_machine.mutex:  # the goal's callbacks run under this lock: none can interleave
+        with lock:
+            client.gh = gh
+            stored = True
+            held = list(early)
+        for handler, args in held:
+            handler(*args)
