@@ -60,24 +60,18 @@ def test_the_last_pddl_files_are_kept_in_the_workspace_dir(system, scene, tm_hel
         assert "(:action pick_fake" in f.read()
 
 
-def test_b_an_unsolvable_goal_fails_with_the_reason(system, scene, tm_helpers):
+@pytest.mark.parametrize("make_goal, reason", [
+    (lambda scene: f"(not (skiros:hasA {scene.arm.id} {scene.gripper.id}))", "unsolvable"),  # no skill removes hasA
+    (lambda scene: f"(skiros:contain {scene.target_box.id}", "invalid goal"),                 # malformed
+], ids=["b_unsolvable", "c_malformed"])
+def test_a_refused_goal_fails_with_the_reason_and_the_goal(system, scene, tm_helpers, make_goal, reason):
     from actionlib_msgs.msg import GoalStatus
 
-    goal = f"(not (skiros:hasA {scene.arm.id} {scene.gripper.id}))"  # no skill removes hasA
+    goal = make_goal(scene)
     state, result = tm_helpers.assign(system.client, goal)
     assert state == GoalStatus.ABORTED
     assert result.progress_code == 1
-    assert "unsolvable" in result.progress_message and goal in result.progress_message, result.progress_message
-
-
-def test_c_a_malformed_goal_fails_naming_the_goal(system, scene, tm_helpers):
-    from actionlib_msgs.msg import GoalStatus
-
-    goal = f"(skiros:contain {scene.target_box.id}"
-    state, result = tm_helpers.assign(system.client, goal)
-    assert state == GoalStatus.ABORTED
-    assert result.progress_code == 1
-    assert "invalid goal" in result.progress_message and goal in result.progress_message, result.progress_message
+    assert reason in result.progress_message and goal in result.progress_message, result.progress_message
 
 
 def test_c_an_unknown_element_fails_naming_it(system, scene, tm_helpers):
