@@ -22,7 +22,7 @@ IMPLEMENTATIONS = [
     "scripted", "test_primitive", "produce", "consume", "unset", "pop_queue", "push_queue", "make_element",
     "pick_fake", "goto", "watch", "use_camera", "navigate_fly", "navigate_teleport", "navigate_drive",
     "test_skill_sequence", "test_skill_parallel", "test_skill_sequence_of_parallels", "produce_consume",
-    "remap_chain", "pick_compound", "planner", "gate", "observe",
+    "remap_chain", "pick_compound", "planner", "gate", "observe", "misbehave",
 ]
 
 

@@ -23,8 +23,11 @@ is tried --, ``expand`` of compound implementations, ``onStart``; a Running node
 merges its parameters into the blackboard.
 
 Preemption is py_trees' ``stop(INVALID)`` of a running subtree: children first, then the node, each running skill
-exactly once (``onPreempt`` then ``onEnd``). An exception in a skill fails that node with the message and the
-traceback (codes -404 start, -405 tick, -406 preempt); ``onEnd`` is called and the engine goes on.
+exactly once (``onPreempt`` then ``onEnd``). An exception in a skill -- any ``BaseException``: ``SystemExit``,
+``KeyboardInterrupt``, ``GeneratorExit`` and the like included -- fails that node with the message and the
+traceback (codes -404 start, -405 tick, -406 preempt); ``onEnd`` is called and the engine goes on. Two exceptions
+leave the engine after that clean-up: :class:`TaskInterrupted` (the skill manager interrupts the thread of a blocked
+task it preempts) and a ``KeyboardInterrupt`` on the main thread (Ctrl-C of a script that ticks a task itself).
 
 All state of a task (blackboard, failures) lives in its :class:`TaskContext`; nothing is shared between tasks but
 the instanciator's skill instances, of which a running one is never handed to a second node.
@@ -32,6 +35,7 @@ the instanciator's skill instances, of which a running one is never handed to a 
 
 from __future__ import annotations
 
+import threading
 import time
 import traceback
 
@@ -48,7 +52,7 @@ from .grounding import GroundingError, ground
 from .processors import NoProcessor
 from .skill import SkillBase, SkillInterface, SkillWrapper
 
-__all__ = ["SkillBehaviour", "SkillNotAvailable", "TaskContext"]
+__all__ = ["SkillBehaviour", "SkillNotAvailable", "TaskContext", "TaskInterrupted"]
 
 _TAG = "engine"
 _TO_STATUS = {State.Success: Status.SUCCESS, State.Failure: Status.FAILURE, State.Running: Status.RUNNING}
@@ -68,6 +72,30 @@ CODE_HOLD = -2
 
 class SkillNotAvailable(Exception):
     """No instance of the skill's implementation can be assigned."""
+
+
+class TaskInterrupted(BaseException):  # noqa: N818 - not an error: the preemption of a blocked task
+    """Raised asynchronously in the thread of a blocked task that is preempted (``Task.interrupt``).
+
+    A BaseException, so that a skill's ``except Exception`` does not swallow it. The engine lets it pass up to
+    ``Task.tick``, which preempts the tree.
+    """
+
+
+def _escapes(exc):
+    """True for the exceptions that leave the engine after the node's clean-up (see the module documentation)."""
+    if isinstance(exc, TaskInterrupted):
+        return True
+    return isinstance(exc, KeyboardInterrupt) and threading.current_thread() is threading.main_thread()
+
+
+# what a task's tick is doing (TaskContext.phase), for the report of a blocked task
+PHASE_START = "the start phase (reset, grounding, pre conditions)"
+PHASE_ON_START = "onStart"
+PHASE_HOLD = "the hold conditions"
+PHASE_EXECUTE = "execute"
+PHASE_PREEMPT = "onPreempt/onEnd"
+PHASE_PROCESSOR = "the processor"
 
 
 def _concrete(e):
@@ -99,6 +127,15 @@ class TaskContext:
         self.failures = []  # [(node id, "type:label", message)] of nodes that failed with a message
         self._fetched = {}  # element id -> (element or None, time): world model reads of the current tick
         self._fetch = self.fetch if wmi is not None else None
+        self.active = None  # the node the engine works on now, and in which phase (PHASE_*)
+        self.phase = None
+
+    def activity(self):
+        """What the engine is doing now, e.g. ``execute of skiros:Wait:wait`` (None between ticks)."""
+        node, phase = self.active, self.phase
+        if node is None or phase is None:
+            return None
+        return f"{phase} of {node.type}:{node.label}"
 
     # --- world model reads ----------------------------------------------------------------------
     def begin_tick(self):
@@ -149,14 +186,18 @@ class TaskContext:
         return text if len(text) <= _DUMP_LIMIT else text[:_DUMP_LIMIT] + " ..."
 
     def _fail_with_exception(self, node, exc, code, phase):
-        message = (f"Error in {phase} of {node.type}:{node.label}: {type(exc).__name__}: {exc}\n"
-                   f"{traceback.format_exc()}Blackboard:\n{self._dump()}")
-        log.error(_TAG, message)
+        if isinstance(exc, TaskInterrupted):
+            message = f"Preempted while blocked in {self.phase or phase} of {node.type}:{node.label}"
+            log.warn(_TAG, message)
+        else:
+            message = (f"Error in {phase} of {node.type}:{node.label}: {type(exc).__name__}: {exc}\n"
+                       f"{traceback.format_exc()}Blackboard:\n{self._dump()}")
+            log.error(_TAG, message)
         inst = getattr(node, "_instance", None)
         if inst is not None:
             try:
                 inst.onEnd()
-            except Exception as end_exc:
+            except BaseException as end_exc:  # noqa: BLE001 - any failure of a skill is the skill's
                 log.error(_TAG, f"{node.type}:{node.label}: onEnd after the error raised {end_exc!r}")
             inst._setState(State.Failure)
         self._unlock(node)
@@ -168,14 +209,19 @@ class TaskContext:
     # --- phases ---------------------------------------------------------------------------------
     def start(self, node):
         """The start phase of ``node``; returns its state (Running on success)."""
+        self.active = node
+        self.phase = PHASE_START
         try:
             if node._wmi is None:
                 node._wmi = self.wmi
             if isinstance(node, SkillWrapper):
                 return self._start_wrapper(node)
             return self._start_generic(node)
-        except Exception as exc:
-            return self._fail_with_exception(node, exc, CODE_START_ERROR, "start")
+        except BaseException as exc:  # noqa: BLE001 - any failure of a skill fails its node, not the ticker
+            state = self._fail_with_exception(node, exc, CODE_START_ERROR, "start")
+            if _escapes(exc):
+                raise
+            return state
 
     def _start_generic(self, node):
         node.reset()
@@ -186,6 +232,7 @@ class TaskContext:
             node._setState(State.Failure)
             self.record_failure(node, node._progress_msg)
             return State.Failure
+        self.phase = PHASE_ON_START
         state = node.start()
         if state is _RUNNING:
             merge(bb, node._params)
@@ -233,6 +280,7 @@ class TaskContext:
             self.record_failure(node, message)
             return State.Failure
         node.expandInstance()
+        self.phase = PHASE_ON_START
         state = node.start()
         if state is _RUNNING:
             self._lock(node)
@@ -248,20 +296,28 @@ class TaskContext:
 
     def hold_failure(self, node):
         """The message of the failing hold conditions of ``node``, or None when they hold."""
+        self.active = node
+        self.phase = PHASE_HOLD
         try:
             if not node._hold_conditions or not node.checkHoldCond():
                 return None
-        except Exception as exc:
+        except BaseException as exc:  # noqa: BLE001 - a condition's failure is the node's
+            if _escapes(exc):
+                raise
             return f"Error evaluating the hold conditions: {type(exc).__name__}: {exc}"
         return node._progress_msg
 
     def abort(self, node, message):
         """A hold condition failed: preempt the node (its subtree first, by the caller); Failure, code -2."""
         if node._state is _RUNNING:
+            self.active = node
+            self.phase = PHASE_PREEMPT
             try:
                 node.preempt()
-            except Exception as exc:
+            except BaseException as exc:  # noqa: BLE001 - any failure of a skill is the skill's
                 self._fail_with_exception(node, exc, CODE_PREEMPT_ERROR, "preempt")
+                if _escapes(exc) and not isinstance(exc, TaskInterrupted):
+                    raise
         self._unlock(node)
         node._setProgress(message, CODE_HOLD)
         node._setState(State.Failure)
@@ -274,6 +330,7 @@ class TaskContext:
 
         ``children_state``: the result of a compound node's children (its state when its own execute follows them).
         """
+        self.active = node
         try:
             if refresh:
                 read(node._params, self.blackboard)
@@ -282,6 +339,7 @@ class TaskContext:
                 message = self.hold_failure(node)
                 if message is not None:
                     return self.abort(node, message)
+            self.phase = PHASE_EXECUTE
             since = time.time()
             state = node.tick()
             if self._fetched:
@@ -304,11 +362,18 @@ class TaskContext:
                     self.record_failure(node, node._progress_msg)
             merge(self.blackboard, node._params)
             return state
-        except Exception as exc:
-            return self._fail_with_exception(node, exc, CODE_TICK_ERROR, "tick")
+        except TaskInterrupted:
+            raise  # the task is preempted: its preemption stops this node (onPreempt, onEnd)
+        except BaseException as exc:  # noqa: BLE001 - any failure of a skill fails its node, not the ticker
+            state = self._fail_with_exception(node, exc, CODE_TICK_ERROR, "tick")
+            if _escapes(exc):
+                raise
+            return state
 
     def preempt(self, node):
         """Preempts a running node (its children were preempted before): onPreempt, then onEnd."""
+        self.active = node
+        self.phase = PHASE_PREEMPT
         try:
             read(node._params, self.blackboard)
             sync_elements(node._params, self._fetch)
@@ -317,8 +382,10 @@ class TaskContext:
                 node._setState(State.Failure)
             self._unlock(node)
             merge(self.blackboard, node._params)
-        except Exception as exc:
+        except BaseException as exc:  # noqa: BLE001 - any failure of a skill is the skill's
             self._fail_with_exception(node, exc, CODE_PREEMPT_ERROR, "preempt")
+            if _escapes(exc) and not isinstance(exc, TaskInterrupted):
+                raise  # a Ctrl-C of the script that ticks (the interrupt of a preempted task is done with here)
 
     # --- ParamOptions.Lock ----------------------------------------------------------------------
     def _write_properties(self, element):
@@ -453,6 +520,8 @@ class SkillBehaviour(_behaviour.Behaviour):
                     self.status = Status.FAILURE
                     yield self
                     return
+            ctx.active = node
+            ctx.phase = PHASE_PROCESSOR
             yield from top.tick()
             status = top.status
             if status is Status.RUNNING:
