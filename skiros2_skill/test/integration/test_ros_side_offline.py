@@ -205,6 +205,40 @@ def test_manager_survives_an_exception_and_releases_node_ids(manager):
     assert len(SkillCore.gen_id._used) <= before + 5  # only the task ids (roots) are kept for a while
 
 
+def test_the_ticker_is_restarted_when_its_thread_dies(manager, caplog):
+    """The supervisor's last line of defence: an exception that kills the ticker thread itself (here raised into
+    it while it waits for tasks) costs a restart, with an error that says so; tasks run on."""
+    from skiros2_skill.core.task import raise_in_thread
+
+    ticker = manager.ticker
+    dead = ticker.current
+    assert not manager.tasks and dead.alive()
+    assert raise_in_thread(dead.thread.ident, SystemExit)  # lands when the waiting thread wakes up
+    tid = manager.add_task([holder(manager, "hold", Ticks=3)], start=True)
+    assert manager.wait_task(tid, 10.0).name == "Success"
+    assert ticker.restarts == 1 and not dead.alive() and ticker.current is not dead and ticker.alive()
+    assert f"The ticker thread {dead.name} died: SystemExit" in caplog.text
+    assert f"The ticker thread {dead.name} is dead: starting a new one (restart 1)" in caplog.text
+    tid = manager.add_task([holder(manager, "hold", Ticks=2)], start=True)
+    assert manager.wait_task(tid, 10.0).name == "Success"
+
+
+def test_a_blocked_task_is_left_to_its_thread_and_the_others_go_on(manager, tmp_path):
+    from skiros2_common.testing import wait_for
+
+    manager.load_skills("skiros2_skill_ros_test_lib")
+    manager.add_skill("block")
+    mark = tmp_path / "returned"
+    blocked = manager.add_task([holder(manager, "block", Seconds=3.0, File=str(mark))], start=True)
+    task = manager.tasks[blocked]
+    assert wait_for(lambda: task.busy_for() > manager.ticker.deadline, 5.0)
+    assert wait_for(lambda: manager.ticker.detached == 1, 5.0)
+    assert manager.tasks[blocked].snapshot()[0]["progress_message"].startswith("Blocked: execute of skiros:Block")
+    other = manager.add_task([holder(manager, "hold", Ticks=5)], start=True)
+    assert manager.wait_task(other, 2.5).name == "Success" and not mark.exists()
+    assert manager.wait_task(blocked, 10.0).name == "Success" and mark.exists()
+
+
 # --- CLI value parsing ---------------------------------------------------------------------------
 class _FakeWmi:
     def __init__(self, elements):

@@ -9,13 +9,15 @@ Node ``/<robot_name>`` (``rosrun skiros2_skill skill_manager_node __name:=test_r
   ``~tick_rate`` (std_msgs/Empty, one per tick loop), ``~set_debug`` (std_msgs/Bool: parameters in the progress);
 - discovery: answers ``/skill_managers/discovery`` with its name (``/test_robot``) on ``/skill_managers/description``;
 - params ``~prefix``, ``~verbose``, ``~libraries_list``, ``~skill_list``, ``~primitive_list``, ``~tick_rate``
-  (Hz, default 25), ``~wm_timeout`` (s to wait for the world model at start, default 60).
+  (Hz, default 25), ``~tick_deadline`` (s one task's tick may hold the others, default 0.1), ``~wm_timeout`` (s to
+  wait for the world model at start, default 60).
 
 Programmatic use (tests, other nodes) goes through :class:`SkillManager`; the ROS side is :class:`SkillManagerNode`.
 
 Every task has its own blackboard, whose ``Robot`` is this manager's robot element: grounding never picks the
 robot of another manager sharing the world model. One ticker thread ticks every task; a task that is started
-(or preempted) is ticked at once, without waiting for the next period.
+(or preempted) is ticked at once, without waiting for the next period. A task whose tick blocks is left to its
+own thread after ``~tick_deadline`` and reported as blocked, while the others go on (``core/ticker.py``).
 """
 
 from __future__ import annotations
@@ -34,18 +36,17 @@ from skiros2_common.ros.utils import DeserializationError
 from skiros2_skill.core.instanciator import SkillInstanciator
 from skiros2_skill.core.skill import Root, SkillWrapper, normalise_skill_type
 from skiros2_skill.core.task import Task
+from skiros2_skill.core.ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker
 
 from .progress import ProgressEncoder, i16, tree_progress
 from .utils import SkillHolder, copy_params
 
-__all__ = ["CommandError", "SkillLoadError", "SkillManager", "SkillManagerNode", "Ticker", "main"]
+__all__ = ["CommandError", "ParameterError", "SkillLoadError", "SkillManager", "SkillManagerNode", "Ticker", "main"]
 
 _TAG = "SkillManager"
 SCENE_ROOT = "skiros:Scene-0"
-DEFAULT_TICK_RATE = 25.0
 PREEMPT_WAIT = 5.0
-HEARTBEAT = 1.0  # s: the progress of a paused task is published this often
-CATCH_UP = 2  # periods a late ticker may tick back to back to keep the average rate
+HEARTBEAT = 1.0  # s: the progress of a paused or blocked task is published this often
 RELEASE_DELAY = 1000  # finished tasks before a task id is handed out again
 
 
@@ -57,101 +58,17 @@ class CommandError(Exception):
     """A command that cannot be carried out; the message says why."""
 
 
+class ParameterError(ValueError):
+    """A node parameter with a value the node cannot use; the message names it."""
+
+
 def camelize(name):
     """``skiros2_std_skills`` -> ``Skiros2StdSkills`` (the class names of the skill hierarchy, reference §5.2)."""
     return "".join(part[:1].upper() + part[1:] for part in name.split("_") if part)
 
 
-class Ticker:
-    """The one thread that ticks every task of a manager at a fixed rate.
-
-    Tasks that are new or have a preemption pending are ticked as soon as :meth:`wake` is called; the others at
-    the period. The thread sleeps while there is no task.
-
-    Args:
-        manager: the SkillManager (its ``_tick_loop`` and ``_tick_urgent`` are called from the thread).
-        rate: ticks per second.
-    """
-
-    def __init__(self, manager, rate=DEFAULT_TICK_RATE):
-        self._manager = manager
-        self.rate = float(rate)
-        self._cond = threading.Condition()
-        self._woken = False
-        self._stop = False
-        self.loops = 0
-        self._thread = threading.Thread(target=self._run, name="skill-ticker", daemon=True)
-
-    @property
-    def rate(self):
-        return self._rate
-
-    @rate.setter
-    def rate(self, rate):
-        if rate <= 0:
-            raise ValueError(f"the tick rate must be > 0 Hz, got {rate}")
-        self._rate = float(rate)
-
-    def start(self):
-        self._thread.start()
-
-    def alive(self):
-        return self._thread.is_alive()
-
-    def wake(self):
-        """Tick the urgent tasks now (and wake up from idle)."""
-        with self._cond:
-            self._woken = True
-            self._cond.notify_all()
-
-    def stop(self, timeout=5.0):
-        with self._cond:
-            self._stop = True
-            self._cond.notify_all()
-        if self._thread.is_alive() and threading.current_thread() is not self._thread:
-            self._thread.join(timeout)
-
-    def _run(self):
-        manager = self._manager
-        next_tick = None
-        while True:
-            with self._cond:
-                while not self._stop and not manager.has_tasks():
-                    self._woken = False
-                    next_tick = None
-                    self._cond.wait()
-                if self._stop:
-                    return
-                if next_tick is not None:
-                    # wait for the period, ticking urgent tasks (new, preempted) as they come
-                    while not self._stop:
-                        remaining = next_tick - time.monotonic()
-                        if remaining <= 0:
-                            break
-                        if self._woken:
-                            self._woken = False
-                            self._cond.release()
-                            try:
-                                manager._tick_urgent()
-                            finally:
-                                self._cond.acquire()
-                            continue
-                        self._cond.wait(remaining)
-                    if self._stop:
-                        return
-                self._woken = False
-            started = time.monotonic()
-            manager._tick_loop()
-            self.loops += 1
-            period = 1.0 / self._rate
-            next_tick = (next_tick if next_tick is not None else started) + period
-            now = time.monotonic()
-            if next_tick < now - CATCH_UP * period:  # far behind (an overloaded machine): restart the schedule
-                next_tick = now
-
-
 class _TaskEntry:
-    __slots__ = ("task", "urgent", "done", "author", "error", "published")
+    __slots__ = ("task", "urgent", "done", "author", "error", "published", "busy", "abandoned")
 
     def __init__(self, task, author):
         self.task = task
@@ -160,6 +77,8 @@ class _TaskEntry:
         self.done = threading.Event()
         self.error = None
         self.published = 0.0
+        self.busy = False  # a thread ticks it now
+        self.abandoned = False  # preempted while blocked, and given up on (its tick never returned)
 
 
 class SkillManager:
@@ -175,12 +94,15 @@ class SkillManager:
             written to the robot's ``skiros:SkillMgr`` and used by discovery, so that
             ``SkillLayerInterface.get_agent(robot_element)`` finds this manager.
         tick_rate: ticks per second (default 25).
+        tick_deadline: seconds one task's tick may take before the other tasks are ticked without waiting for it
+            (on a new ticker thread); such a task is reported as blocked in its progress (default 0.1).
 
     Raises:
         WmException: the world model is not reachable, or refused the robot.
     """
 
-    def __init__(self, prefix, agent_name, verbose=True, wmi=None, node_name=None, tick_rate=DEFAULT_TICK_RATE):
+    def __init__(self, prefix, agent_name, verbose=True, wmi=None, node_name=None, tick_rate=DEFAULT_TICK_RATE,
+                 tick_deadline=DEFAULT_TICK_DEADLINE):
         if wmi is None:
             from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 
@@ -207,7 +129,7 @@ class SkillManager:
         self._tick_observers = []
         self._shutdown = False
         self._robot = None
-        self._ticker = Ticker(self, tick_rate)
+        self._ticker = Ticker(self, tick_rate, tick_deadline)
         self._register_agent()
         self._ticker.start()
 
@@ -252,6 +174,11 @@ class SkillManager:
     @tick_rate.setter
     def tick_rate(self, rate):
         self._ticker.rate = rate
+
+    @property
+    def ticker(self):
+        """The Ticker (its ``loops``, ``restarts`` and ``detached`` counters)."""
+        return self._ticker
 
     @property
     def tasks(self):
@@ -473,6 +400,7 @@ class SkillManager:
             for key, param in extra.items():
                 blackboard[key] = param
         task = Task(root, self._wmi, self._instanciator, blackboard)
+        task.blocked_after = self._ticker.deadline
         if not start:
             task.pause()
         entry = _TaskEntry(task, author)
@@ -543,7 +471,10 @@ class SkillManager:
     def preempt_task(self, task_id=-1, wait=PREEMPT_WAIT):
         """Preempts a task (-1: all): every running skill gets onPreempt and onEnd; the task ends with Failure.
 
-        Blocks until the preempted tasks ended (at most ``wait`` seconds). Returns the ids acted on.
+        Blocks until the preempted tasks ended (at most ``wait`` seconds). A task whose tick is blocked in a skill
+        is interrupted (``Task.interrupt``: the skill gets TaskInterrupted at its next Python instruction, then
+        onPreempt and onEnd); one whose tick still has not returned after ``wait`` is abandoned: it is reported
+        ended (Failure) and forgotten, and its thread is left to the skill. Returns the ids acted on.
         """
         entries = self._select(task_id)
         for e in entries:
@@ -551,10 +482,39 @@ class SkillManager:
             e.urgent = True
         self._ticker.wake()
         deadline = time.monotonic() + wait
-        for e in entries:
-            if not e.done.wait(max(deadline - time.monotonic(), 0.0)):
+        pending = list(entries)
+        while pending:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                break
+            for e in pending:
+                if e.task.busy_for() > self._ticker.deadline:
+                    e.task.interrupt()
+            pending[0].done.wait(min(0.05, remaining))
+            pending = [e for e in pending if not e.done.is_set()]
+        for e in pending:
+            if not self._abandon(e, wait):
                 log.warn(_TAG, f"task {e.task.id} did not end within {wait} s of its preemption")
         return [e.task.id for e in entries]
+
+    def _abandon(self, entry, waited):
+        """Gives up on a preempted task whose tick does not return. False if its tick returned meanwhile."""
+        task = entry.task
+        with self._lock:
+            if not entry.busy or entry.abandoned:
+                return False
+            activity = task.activity() or "its tick"
+            message = (f"Preempted, but {activity} did not return within {waited:g} s ({task.busy_for():.1f} s "
+                       "blocked): the task is abandoned. Its thread is left to the skill (Python cannot stop a "
+                       "thread); if the skill returns, onPreempt and onEnd run then")
+            entry.abandoned = True
+            task.abandon(message)
+            self._tasks.pop(task.id, None)
+            self._recent[task.id] = entry
+        log.error(_TAG, f"task {task.id}: {message}")
+        self._notify_progress(task)
+        entry.done.set()
+        return True
 
     preempt = preempt_task
 
@@ -570,7 +530,7 @@ class SkillManager:
             raise CommandError(f"no task {task_id}")
         if not entry.done.wait(timeout):
             return None
-        return entry.task.state
+        return State.Failure if entry.abandoned or entry.error else entry.task.state
 
     def print_task(self, task_id):
         """The task's tree as text."""
@@ -593,25 +553,43 @@ class SkillManager:
         self._tick_observers.append(callback)
 
     # --- ticking (the ticker thread) ------------------------------------------------------------
-    def _tick_entry(self, entry):
+    def _notify_progress(self, task):
+        for cb in self._progress_observers:
+            try:
+                cb(task)
+            except BaseException as exc:  # noqa: BLE001 - an observer must not stop the ticking
+                log.error(_TAG, f"progress observer raised {type(exc).__name__}: {exc}")
+
+    def _tick_entry(self, entry, thread):
+        """One tick of one task on ``thread`` (a TickerThread); its progress; its end."""
         task = entry.task
         entry.urgent = False
         before = task.ticks
+        entry.busy = True
+        thread.begin(entry)
         try:
-            state = task.tick()
-        except Exception as exc:  # the engine catches skill errors; this is the last line of defence
-            log.error(_TAG, f"task {task.id}: the tick raised {type(exc).__name__}: {exc}")
-            entry.error = f"{type(exc).__name__}: {exc}"
-            state = State.Failure
+            try:
+                state = task.tick()
+            except BaseException as exc:  # noqa: BLE001 - the engine isolates skills; the last line of defence
+                log.error(_TAG, f"task {task.id}: the tick raised {type(exc).__name__}: {exc}")
+                entry.error = f"{type(exc).__name__}: {exc}"
+                task.end_with_error(f"the tick raised {entry.error}")
+                state = State.Failure
+        finally:
+            with self._lock:
+                entry.busy = False
+                abandoned = entry.abandoned
+            detached = thread.end()
+        if abandoned:
+            task.preempt_now()
+            self._release(task)
+            log.warn(_TAG, f"task {task.id}: the abandoned tick returned; its tree is preempted")
+            return
         finished = state in (State.Success, State.Failure) or entry.error is not None
         now = time.monotonic()
-        if task.ticks != before or finished or now - entry.published >= HEARTBEAT:
+        if task.ticks != before or finished or detached or now - entry.published >= HEARTBEAT:
             entry.published = now
-            for cb in self._progress_observers:
-                try:
-                    cb(task)
-                except Exception as exc:
-                    log.error(_TAG, f"progress observer raised {type(exc).__name__}: {exc}")
+            self._notify_progress(task)
         if finished:
             with self._lock:
                 self._tasks.pop(task.id, None)
@@ -622,22 +600,44 @@ class SkillManager:
             entry.done.set()
             log.info(_TAG, f"task {task.id} ended: {state.name} {task.message[:300]}".rstrip())
 
-    def _tick_loop(self):
+    def _heartbeat_blocked(self, entry):
+        """The progress of a task blocked on another thread, once a second (it says that it is blocked)."""
+        now = time.monotonic()
+        if now - entry.published >= HEARTBEAT:
+            entry.published = now
+            self._notify_progress(entry.task)
+
+    def _tick_loop(self, thread):
         with self._lock:
             entries = list(self._tasks.values())
         for entry in entries:
-            self._tick_entry(entry)
+            if entry.busy:
+                self._heartbeat_blocked(entry)
+                continue
+            self._tick_entry(entry, thread)
+            if thread.detached:
+                return  # this thread stays with the blocked task; a new one ticks the others
         for cb in self._tick_observers:
             try:
                 cb()
-            except Exception as exc:
+            except BaseException as exc:  # noqa: BLE001 - an observer must not stop the ticking
                 log.error(_TAG, f"tick observer raised {type(exc).__name__}: {exc}")
 
-    def _tick_urgent(self):
+    def _tick_urgent(self, thread):
         with self._lock:
-            entries = [e for e in self._tasks.values() if e.urgent]
+            entries = [e for e in self._tasks.values() if e.urgent and not e.busy]
         for entry in entries:
-            self._tick_entry(entry)
+            self._tick_entry(entry, thread)
+            if thread.detached:
+                return
+
+    def _on_detached(self, entry, took, thread):
+        """The ticker left ``thread`` to a task whose tick overran the deadline (the supervisor's thread)."""
+        task = entry.task
+        log.warn(_TAG, f"task {task.id} is blocked: its tick has run {took:.2f} s (tick deadline "
+                       f"{self._ticker.deadline:g} s) in {task.activity() or 'the tree'}; the other tasks go on "
+                       f"without it (its thread {thread.name} waits for it)")
+        entry.published = 0.0  # its next heartbeat reports it blocked at once
 
     def _release(self, task):
         """Gives the node ids of a finished task back (the progress messages carry ids as int16). The task id
@@ -695,6 +695,22 @@ def _param_list(name):
     return [str(v) for v in value if v is not None and str(v)]
 
 
+def _positive_param(name, default, unit):
+    """A rosparam that must be a finite number > 0."""
+    import math
+
+    import rospy
+
+    value = rospy.get_param(name, default)
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = float("nan")
+    if not (math.isfinite(number) and number > 0):
+        raise ParameterError(f"{name} must be a number of {unit} > 0, got {value!r}")
+    return number
+
+
 class SkillManagerNode:
     """The ROS side of a SkillManager: services, topics, parameters and discovery (see the module doc).
 
@@ -720,11 +736,13 @@ class SkillManagerNode:
         verbose = rospy.get_param("~verbose", True)
         if verbose:
             log.set_level("debug")
-        rate = float(rospy.get_param("~tick_rate", DEFAULT_TICK_RATE))
+        rate = _positive_param("~tick_rate", DEFAULT_TICK_RATE, "Hz")
+        deadline = _positive_param("~tick_deadline", DEFAULT_TICK_DEADLINE, "s")
         base = self.name.rsplit("/", 1)[-1]
         full_name = f"{prefix or 'skiros'}:{base}"
         wmi = self._connect(float(rospy.get_param("~wm_timeout", 60.0)), full_name, WmException)
-        self.manager = SkillManager(prefix, full_name, verbose, wmi=wmi, node_name=self.name, tick_rate=rate)
+        self.manager = SkillManager(prefix, full_name, verbose, wmi=wmi, node_name=self.name, tick_rate=rate,
+                                    tick_deadline=deadline)
         self.failed = []
         for package in _param_list("~libraries_list"):
             try:
@@ -857,4 +875,4 @@ def main(argv=None):
     from skiros2_common.ros.node_main import run_node
     from skiros2_world_model.ros.world_model_interface import WmException
 
-    return run_node("skill_mgr", SkillManagerNode, argv, expected=(WmException,), tag=_TAG)
+    return run_node("skill_mgr", SkillManagerNode, argv, expected=(WmException, ParameterError), tag=_TAG)
