@@ -204,3 +204,95 @@ def test_ground_joint_relations_between_two_inferred_params(wmi):
     template = Element("rparts:GripperEffector")
     template.addRelation("Arm", "skiros:hasA", SELF)
     assert params["Gripper"].defaults[0].getRelations() == []
+
+
+# --- what nobody named is not touched: Required parameters left out ------------------------------------------------
+def _product_in_boxes(wmi):
+    a, b, c = (wmi.add("skiros:Starter", n) for n in ("a", "b", "c"))
+    box1 = wmi.add("skiros:LargeBox", "box1", relations=[("skiros:contain", a.id), ("skiros:contain", b.id)])
+    box2 = wmi.add("skiros:LargeBox", "box2", relations=[("skiros:contain", c.id)])
+    return a, b, c, box1, box2
+
+
+def _required_object(wmi, box):
+    params = ParamHandler()
+    params.addParam("Container", wmi.get_element(box.id), ParamTypes.Required)
+    params.addParam("Object", Element("skiros:Product"), ParamTypes.Required)
+    return params
+
+
+IN_CONTAINER = [cond.ConditionRelation("In", "skiros:contain", "Container", "Object", True)]
+
+
+def test_a_required_element_left_out_without_conditions_is_an_error_that_names_it(wmi):
+    a, b, c, _, _ = _product_in_boxes(wmi)
+    params = ParamHandler()
+    params.addParam("Object", Element("skiros:Product"), ParamTypes.Required)
+    with pytest.raises(GroundingError) as err:
+        ground(params, [], wmi)
+    text = str(err.value)
+    assert text.startswith("Required parameter Object was not given and 3 elements fit it")
+    assert all(e.id in text for e in (a, b, c)) and "no pre condition of the skill singles one out" in text
+    assert params["Object"].value.id == ""  # untouched
+    # one element of the type is not enough: no condition names the parameter
+    only = ParamHandler()
+    only.addParam("Box", Element("skiros:LargeBox"), ParamTypes.Required)
+    wmi.remove_element(wmi.resolve_element(Element("skiros:LargeBox", "box2")).id)
+    with pytest.raises(GroundingError, match="Required parameter Box was not given and 1 elements fit it"):
+        ground(only, [], wmi)
+
+
+def test_a_required_element_singled_out_by_the_conditions_is_grounded(wmi):
+    _, _, c, _, box2 = _product_in_boxes(wmi)
+    params = _required_object(wmi, box2)
+    assert ground(params, IN_CONTAINER, wmi) == ["Object"]
+    assert params["Object"].value.id == c.id
+    # by a property: only one product is labelled red
+    wmi.set_property(c.id, "skiros:Color", "red")
+    params = ParamHandler()
+    params.addParam("Object", Element("skiros:Product"), ParamTypes.Required)
+    red = [cond.ConditionProperty("Red", "skiros:Color", "Object", "=", "red", True)]
+    assert ground(params, red, wmi) == ["Object"] and params["Object"].value.id == c.id
+
+
+def test_a_required_element_the_conditions_leave_open_is_an_error_that_names_the_candidates(wmi):
+    a, b, _, box1, _ = _product_in_boxes(wmi)
+    params = _required_object(wmi, box1)
+    with pytest.raises(GroundingError) as err:
+        ground(params, IN_CONTAINER, wmi)
+    text = str(err.value)
+    assert text.startswith(f"Required parameter Object was not given and 2 elements fit it ({a.id}, {b.id}); its "
+                           "pre conditions do not single one out: give the skiros:Product it is about")
+    assert params["Object"].value.id == ""
+
+
+def test_a_required_element_that_nothing_fits_is_an_error(wmi):
+    wmi.add("skiros:Starter", "elsewhere")
+    wmi.add("skiros:LargeBox", "empty")
+    params = _required_object(wmi, wmi.resolve_element(Element("skiros:LargeBox", "empty")))
+    with pytest.raises(GroundingError, match="Can't autoparametrize params Object: no combination"):
+        ground(params, IN_CONTAINER, wmi)
+    params = ParamHandler()
+    params.addParam("Object", Element("skiros:Product", "nothing_has_this_label"), ParamTypes.Required)
+    with pytest.raises(GroundingError, match="Required parameter Object was not given, and no skiros:Product"):
+        ground(params, [cond.ConditionHasProperty("Has", "skiros:Color", "Object", True)], wmi)
+
+
+def test_inferred_elements_are_still_grounded_to_the_first_match_and_optional_ones_never(wmi):
+    a, _, _, box1, _ = _product_in_boxes(wmi)
+    params = ParamHandler()
+    params.addParam("Container", wmi.get_element(box1.id), ParamTypes.Required)
+    params.addParam("Object", Element("skiros:Product"), ParamTypes.Inferred)
+    params.addParam("Spare", Element("skiros:Product"), ParamTypes.Optional)
+    assert ground(params, IN_CONTAINER, wmi) == ["Object"]
+    assert params["Object"].value.id == a.id and params["Spare"].value.id == ""
+
+
+def test_a_task_with_a_required_element_left_out_fails_before_the_skill_starts(build, wmi):
+    wmi.add("skiros:Location", "x")
+    wmi.add("skiros:Location", "y")
+    node = build.skill("Goto", "goto")
+    task = build.task(node)
+    assert task.run() is State.Failure
+    assert node.progress_code == -1 and node.progress_msg.startswith("Required parameter Target was not given")
+    assert goto.starts == []

@@ -1,13 +1,18 @@
 """Parameter grounding ("autoparametrization"): fill a skill's abstract Element parameters from the world model.
 
-Runs in the start phase of every skill node, after the blackboard values were read (reference §3.10):
+Runs in the start phase of every skill node, after the blackboard values were read (reference §3.10). What
+nobody named is not touched: grounding *fills Inferred parameters*; a Required parameter left out is an error
+that names it, unless the skill's pre conditions single out exactly one element for it; Optional parameters are
+never grounded.
 
 1. Required parameters without any value fail the start: ``Missing required parameter(s): X, Y``.
 2. *Stale values* (the fix of the original's issues #116 and #57): an Inferred Element parameter whose concrete
    value came from the blackboard (its own default is abstract) and that makes a pre condition fail (all of
    whose parameters are concrete) is reset to its template and grounded again. ``Robot`` is never re-grounded:
    the robot of a task is not swapped for another one to make a condition hold.
-3. ``to_resolve`` = the non-Optional Element parameters whose first value is abstract (id number < 0).
+3. ``to_resolve`` = the Inferred and Required Element parameters whose first value is abstract (id number < 0).
+   A Required one that no pre condition mentions fails the start at once (``Required parameter X was not given
+   ...``, with the elements that would fit).
 4. On a copy of the parameters, every pre condition writes its desired state into the abstract templates
    (``setDesiredState``): property values, types and relation placeholders towards other parameter keys.
 5. Candidates of each key: ``wmi.resolve_elements(template)`` (type and subclasses, label, property values).
@@ -15,7 +20,10 @@ Runs in the start phase of every skill node, after the blackboard values were re
    candidate order that satisfies all of them wins (a depth-first search over the keys in parameter order,
    ``wmi.check_relation`` answers each pair once). A relation towards an Optional abstract parameter, and
    ontology-level (abstract) relations, are not used to choose: the pre conditions check them afterwards.
-7. The chosen elements are written into the parameters. The caller then evaluates the pre conditions.
+7. A Required key is grounded only when every combination that satisfies the relations has the same element for
+   it (the search is repeated without that element: it must find nothing); else the start fails with
+   ``Required parameter X was not given and N elements fit it (a, b, ...): give one``.
+8. The chosen elements are written into the parameters. The caller then evaluates the pre conditions.
 """
 
 import copy
@@ -28,6 +36,7 @@ __all__ = ["GroundingError", "ground", "missing_required", "stale_inferred"]
 
 _MAX_CHECKS = 20000
 _TAG = "grounding"
+_LISTED = 5  # elements named in an error message
 
 
 class GroundingError(Exception):
@@ -151,6 +160,15 @@ def ground(params: ParamHandler, preconditions, wmi, label=""):
             to_resolve.append(k)
     if not to_resolve:
         return []
+    required = [k for k in to_resolve if params[k].paramType == ParamTypes.Required]
+    if required:
+        mentioned = set()
+        for c in preconditions:
+            mentioned.update(c.getKeys())
+        for k in required:
+            if k not in mentioned:
+                raise GroundingError(_not_given(k, params[k].value, wmi.resolve_elements(
+                    _resolve_template(params[k].value)), "no pre condition of the skill singles one out"))
 
     # the pre conditions write their desired state into copies of the abstract templates
     work = ParamHandler()
@@ -167,6 +185,9 @@ def ground(params: ParamHandler, preconditions, wmi, label=""):
         template = work[k].value
         found = [e for e in wmi.resolve_elements(_resolve_template(template)) if _concrete(e)]
         if not found:
+            if k in required:
+                raise GroundingError(f"Required parameter {k} was not given, and no {template.type} in the world "
+                                     f"model matches {_describe_template(template)}: give one")
             raise GroundingError(f"Can't autoparametrize param {k}: no {template.type} in the world model matches "
                                  f"{_describe_template(template)}")
         candidates[k] = found
@@ -196,15 +217,40 @@ def ground(params: ParamHandler, preconditions, wmi, label=""):
         if ok:
             usable.append((s, pred, o, state))
 
-    choice = _search(to_resolve, candidates, fixed, usable, _RelationChecker(wmi))
+    check = _RelationChecker(wmi)
+    choice = _search(to_resolve, candidates, fixed, usable, check)
     if choice is None:
         relations = ", ".join(f"{s} {p} {o}{'' if st else ' (not)'}" for s, p, o, st in usable)
         raise GroundingError(f"Can't autoparametrize params {', '.join(to_resolve)}: no combination of candidates "
                              f"satisfies {relations}")
+    for k in required:
+        fitting = [choice[k]]
+        while len(fitting) <= _LISTED:
+            others = [e for e in candidates[k] if all(e.id != f.id for f in fitting)]
+            other = _search(to_resolve, {**candidates, k: others}, fixed, usable, check) if others else None
+            if other is None:
+                break
+            fitting.append(other[k])
+        if len(fitting) > 1:
+            raise GroundingError(_not_given(k, params[k].value, fitting, "its pre conditions do not single one out",
+                                            exact=False))
     for k in to_resolve:
         params[k].setValues([choice[k]])
     log.debug(_TAG, f"MatchWm {label}:" + "".join(f"[{k}={choice[k].printState()}]" for k in to_resolve))
     return to_resolve
+
+
+def _not_given(key, template, fitting, why, exact=True):
+    """The error text of a Required parameter left out; ``exact``: ``fitting`` holds every fitting element (else
+    the search stopped after ``_LISTED + 1``)."""
+    fitting = [e for e in fitting if _concrete(e)]
+    if not fitting:
+        return f"Required parameter {key} was not given, and no {template.type} in the world model fits it: give one"
+    more = "" if len(fitting) <= _LISTED else ", ..."
+    names = ", ".join(e.id for e in fitting[:_LISTED]) + more
+    count = f"{len(fitting)}{'' if exact or len(fitting) <= _LISTED else ' or more'}"
+    return (f"Required parameter {key} was not given and {count} elements fit it ({names}); {why}: give the "
+            f"{template.type} it is about")
 
 
 def _describe_template(template):
