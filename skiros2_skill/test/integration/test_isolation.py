@@ -7,12 +7,16 @@ while another task misbehaves, and that a new task starts and succeeds afterward
   own, a RuntimeError) in execute, onStart, onPreempt, onEnd or onReset fails its own task only, with the code of
   the phase (-404 start, -405 tick, -406 preemption) and a message that names the exception;
 - a skill that blocks in execute for 5 s is reported blocked while the other tasks go on and finish;
-- a blocked task is preempted: interrupted at its next Python instruction, or abandoned when it blocks in C code.
+- a blocked task is preempted: interrupted at its next Python instruction, or abandoned when it blocks in C code;
+- NaN and infinity in numeric parameters are refused at start (``~command`` answers ok=False, the log and the
+  ``skill`` CLI say why);
+- a Required Element parameter left out is an error that names it; the world model is not touched.
 """
 
 import json
 import os
 import re
+import subprocess
 
 import pytest
 
@@ -214,3 +218,51 @@ def test_a_task_blocked_in_c_code_is_abandoned_when_preempted(command, monitor, 
     assert helpers.until(lambda: f"task {tid}: the abandoned tick returned" in manager.output(), 10.0)
     with open(mark) as f:
         assert f.read() == "preempted"
+
+
+# --- refused at start ----------------------------------------------------------------------------
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf")])
+def test_non_finite_numbers_are_refused_at_start(command, manager, helpers, value):
+    cases = [
+        (skill("skiros:Wait", "wait", param("Duration", "float", value)), "parameter 'Duration'"),
+        (skill("skiros:Typed", "typed", param("Table", "dict", {"speed": [1.0, value]})),
+         "parameter 'Table' of skiros:Typed:typed is ['speed'][1]"),
+    ]
+    for description, reason in cases:
+        before = manager.output().count("NaN and infinity are refused")
+        res = command(request("start", -1, description))
+        assert not res.ok and res.execution_id == -1
+        assert helpers.until(lambda b=before: manager.output().count("NaN and infinity are refused") > b, 3.0)
+        assert reason in manager.output()
+    assert f"is {value!r}: numbers must be finite" in manager.output()
+
+
+def test_the_cli_refuses_non_finite_numbers_and_says_why(manager, ros_node):
+    for args, shown in [(("Duration=nan",), "'nan' is nan"), (("Duration=1e999",), "'1e999' is inf")]:
+        out = subprocess.run(["rosrun", "skiros2_skill", "skill", "run", "wait", *args, "--manager", MANAGER],
+                             capture_output=True, text=True, timeout=60, env=ros_node.env)
+        assert out.returncode == 2, out.stdout + out.stderr
+        assert shown in out.stderr and "NaN and infinity are refused" in out.stderr
+    out = subprocess.run(["rosrun", "skiros2_skill", "skill", "run", "typed", 'Table={"a": NaN}', "--manager",
+                          MANAGER], capture_output=True, text=True, timeout=60, env=ros_node.env)
+    assert out.returncode == 2 and "['a']: nan" in out.stderr
+
+
+# --- what nobody named is not touched ------------------------------------------------------------
+def test_a_required_element_left_out_is_an_error_and_nothing_is_written(command, monitor, wm_server):
+    from skiros2_world_model.ros.world_model_interface import Element, WorldModelInterface
+
+    wmi = WorldModelInterface("isolation_tests")
+    robot = wmi.resolve_element(Element("cora:Robot", "skiros:guard_robot"))
+    tid = start(command, skill("skiros:WmSetProperties", "wm_set_properties",
+                               param("Properties", "dict", {"skiros:FrameId": "touched"})))
+    end = monitor.wait_end(tid)
+    node = monitor.node(end, "wm_set_properties")
+    assert end.progress[0].state == 2 and node.progress_code == -1
+    assert node.progress_message.startswith("Required parameter Src was not given")
+    assert "no pre condition of the skill singles one out: give the sumo:Object it is about" in \
+        node.progress_message
+    after = wmi.get_element(robot.id)
+    assert not after.hasProperty("skiros:FrameId") or after.getProperty("skiros:FrameId").value != "touched"
+    assert not any(e.hasProperty("skiros:FrameId") and e.getProperty("skiros:FrameId").value == "touched"
+                   for e in wmi.resolve_elements(Element("sumo:Object")))

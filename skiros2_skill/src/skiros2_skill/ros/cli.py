@@ -22,6 +22,8 @@ import queue
 import sys
 import time
 
+from skiros2_skill.core.param_checks import non_finite
+
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
@@ -109,30 +111,39 @@ def parse_value(param, text, wmi_factory=_wmi):
         raise UsageError(f"{key}: several {etype} are labelled '{text}' ({', '.join(e.id for e in found)}): "
                          "give the id")
     try:
-        if dtype is bool:
-            low = text.strip().lower()
-            if low in _TRUE:
-                return True
-            if low in _FALSE:
-                return False
-            raise ValueError("not a boolean (true/false)")
-        if dtype is int:
-            return int(text)
-        if dtype is float:
-            return float(text)
-        if dtype in (dict, list):
-            try:
-                value = json.loads(text)
-            except ValueError:
-                value = ast.literal_eval(text)
-            if not isinstance(value, dtype):
-                raise ValueError(f"not a {dtype.__name__}")
-            return value
-        if dtype is str:
-            return text
-        return dtype(text)
+        value = _parse_plain(dtype, text)
     except (ValueError, SyntaxError, TypeError) as exc:
         raise UsageError(f"{key}: '{text}' is not a {dtype.__name__} ({exc})") from None
+    bad = non_finite(value)
+    if bad:
+        raise UsageError(f"{key}: '{text}' is {bad}; numbers must be finite (NaN and infinity are refused)")
+    return value
+
+
+def _parse_plain(dtype, text):
+    """A value of a non-Element type from its text."""
+    if dtype is bool:
+        low = text.strip().lower()
+        if low in _TRUE:
+            return True
+        if low in _FALSE:
+            return False
+        raise ValueError("not a boolean (true/false)")
+    if dtype is int:
+        return int(text)
+    if dtype is float:
+        return float(text)
+    if dtype in (dict, list):
+        try:
+            value = json.loads(text)
+        except ValueError:
+            value = ast.literal_eval(text)
+        if not isinstance(value, dtype):
+            raise ValueError(f"not a {dtype.__name__}")
+        return value
+    if dtype is str:
+        return text
+    return dtype(text)
 
 
 def build_params(holder, assignments, wmi_factory=_wmi):

@@ -34,6 +34,7 @@ from skiros2_common.core.params import Param, ParamHandler, ParamTypes
 from skiros2_common.core.world_element import SELF, Element
 from skiros2_common.ros.utils import DeserializationError
 from skiros2_skill.core.instanciator import SkillInstanciator
+from skiros2_skill.core.param_checks import non_finite
 from skiros2_skill.core.skill import Root, SkillWrapper, normalise_skill_type
 from skiros2_skill.core.task import Task
 from skiros2_skill.core.ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker
@@ -60,6 +61,15 @@ class CommandError(Exception):
 
 class ParameterError(ValueError):
     """A node parameter with a value the node cannot use; the message names it."""
+
+
+def _refuse_non_finite(param, skill):
+    """CommandError when a value of ``param`` is or holds NaN or infinity."""
+    values = param.values
+    bad = non_finite(values[0] if len(values) == 1 else values)
+    if bad:
+        raise CommandError(f"parameter '{param.key}' of {skill} is {bad}: numbers must be finite (NaN and infinity "
+                           "are refused)")
 
 
 def camelize(name):
@@ -361,6 +371,7 @@ class SkillManager:
             mine = own._params.get(key)
             if mine is None:
                 if impl is not None and key in impl.ph:
+                    _refuse_non_finite(param, f"{stype}:{name}")
                     extra[key] = param  # a param the implementation adds (modifyDescription): via the blackboard
                     continue
                 raise CommandError(f"'{key}' is not a parameter of {stype}:{name} (parameters: {', '.join(own.keys())})")
@@ -370,6 +381,7 @@ class SkillManager:
             if not param.values and param.dataType() is not mine.dataType() and not mine.dataTypeIs(param.dataType()):
                 raise CommandError(f"parameter '{key}' of {stype}:{name} takes {utils.type2str(mine.dataType())}, got "
                                    f"{utils.type2str(param.dataType())}")
+            _refuse_non_finite(param, f"{stype}:{name}")
             mine.makeDefault(list(param.values))
         for child in holder.children:
             node.addChild(self._make_node(child))
