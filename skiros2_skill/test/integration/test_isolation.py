@@ -134,6 +134,7 @@ def test_an_exception_of_any_kind_fails_only_its_task(command, monitor, backgrou
     background.assert_ticking()
     assert_a_new_task_runs(command, monitor)
     assert manager.alive()
+    assert "The ticker" not in manager.output(), "a ticker or supervisor thread died"
 
 
 def test_an_exception_in_on_reset_fails_only_its_task(command, monitor, background):

@@ -4,7 +4,8 @@ One *ticker thread* ticks the tasks one after the other, every period (tasks tha
 between periods). A task's tick runs skill code, which may block (a ``time.sleep``, a service call that does not
 answer, an endless loop): the *supervisor* thread watches the tick in progress, and when one task's tick has run
 longer than the tick deadline it leaves that thread to the blocked task (*detaches* it) and starts a new ticker
-thread, which ticks the other tasks at their rate and skips the blocked one until its tick returns. The detached
+thread, which ticks the other tasks at their rate and skips the blocked one until its tick returns. The supervisor
+looks every half deadline while there are tasks, so a blocked tick holds the others at most 1.5 deadlines. The detached
 thread finishes that one tick (its bookkeeping included) and ends. The supervisor also restarts the ticker thread
 if it ever dies, with an error log that says so.
 
@@ -20,19 +21,31 @@ when ``thread.detached`` became true meanwhile.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 import traceback
 
 import skiros2_common.tools.logger as log
 
-__all__ = ["CATCH_UP", "DEFAULT_TICK_DEADLINE", "DEFAULT_TICK_RATE", "Ticker", "TickerThread"]
+__all__ = ["CATCH_UP", "DEFAULT_TICK_DEADLINE", "DEFAULT_TICK_RATE", "Ticker", "TickerThread", "positive_number"]
 
 _TAG = "SkillManager"
 DEFAULT_TICK_RATE = 25.0
 DEFAULT_TICK_DEADLINE = 0.1  # s a task's tick may hold the ticker before it is left to its own thread
 CATCH_UP = 2  # periods a late ticker may tick back to back to keep the average rate
 IDLE_CHECK = 1.0  # s between the supervisor's checks while there is no task
+
+
+def positive_number(value, what, unit):
+    """``value`` as a float if it is a finite number > 0, else ValueError naming ``what``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        raise ValueError(f"{what} must be a number of {unit} > 0, got {value!r}")
+    return number
 
 
 class TickerThread:
@@ -97,29 +110,27 @@ class Ticker:
     # --- settings -------------------------------------------------------------------------------
     @property
     def rate(self):
+        """Ticks per second."""
         return self._rate
 
     @rate.setter
     def rate(self, rate):
-        if not rate > 0 or rate == float("inf"):
-            raise ValueError(f"the tick rate must be a number > 0 Hz, got {rate}")
-        self._rate = float(rate)
+        self._rate = positive_number(rate, "the tick rate", "Hz")
 
     @property
     def deadline(self):
+        """Seconds one task's tick may hold the others."""
         return self._deadline
 
     @deadline.setter
     def deadline(self, deadline):
-        if not deadline > 0 or deadline == float("inf"):
-            raise ValueError(f"the tick deadline must be a number of seconds > 0, got {deadline}")
-        self._deadline = float(deadline)
+        self._deadline = positive_number(deadline, "the tick deadline", "s")
 
     # --- life cycle -----------------------------------------------------------------------------
     def start(self):
+        self._start_supervisor()
         with self._cond:
             self._replace()
-        self._start_supervisor()
 
     def alive(self):
         """True while the current ticker thread runs."""
@@ -158,8 +169,9 @@ class Ticker:
         return t
 
     def _start_supervisor(self):
-        self._supervisor = threading.Thread(target=self._supervise, name="skill-ticker-supervisor", daemon=True)
-        self._supervisor.start()
+        supervisor = threading.Thread(target=self._supervise, name="skill-ticker-supervisor", daemon=True)
+        supervisor.start()
+        self._supervisor = supervisor  # only a started thread: the ticker restarts a supervisor that is not alive
 
     # --- the ticker thread ----------------------------------------------------------------------
     def _run(self, t):
@@ -171,6 +183,9 @@ class Ticker:
                                 f"{traceback.format_exc()}The supervisor restarts it. This is a bug of the skill "
                                 "manager: please report it with this log.")
                 self._supervisor_wake.set()
+            elif not self._stop:
+                log.warn(_TAG, f"The ticker thread {t.name}, left to a blocked task, ended with "
+                               f"{type(exc).__name__}: {exc}")
 
     def _loop(self, t):
         owner = self._owner
@@ -220,9 +235,11 @@ class Ticker:
     def _supervise(self):
         while not self._stop:
             try:
-                busy = self._owner.has_tasks()
-                self._supervisor_wake.wait(self._deadline / 4 if busy else IDLE_CHECK)
-                self._supervisor_wake.clear()
+                if self._owner.has_tasks():
+                    time.sleep(self._deadline / 2)  # cheaper than a timed wait; a tick overruns by 50 % at most
+                else:
+                    self._supervisor_wake.wait(IDLE_CHECK)  # wake() ends it when a task comes
+                    self._supervisor_wake.clear()
                 if self._stop:
                     return
                 self._check()

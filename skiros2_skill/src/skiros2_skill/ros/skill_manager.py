@@ -37,7 +37,7 @@ from skiros2_skill.core.instanciator import SkillInstanciator
 from skiros2_skill.core.param_checks import non_finite
 from skiros2_skill.core.skill import Root, SkillWrapper, normalise_skill_type
 from skiros2_skill.core.task import Task
-from skiros2_skill.core.ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker
+from skiros2_skill.core.ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker, positive_number
 
 from .progress import ProgressEncoder, i16, tree_progress
 from .utils import SkillHolder, copy_params
@@ -709,18 +709,12 @@ def _param_list(name):
 
 def _positive_param(name, default, unit):
     """A rosparam that must be a finite number > 0."""
-    import math
-
     import rospy
 
-    value = rospy.get_param(name, default)
     try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = float("nan")
-    if not (math.isfinite(number) and number > 0):
-        raise ParameterError(f"{name} must be a number of {unit} > 0, got {value!r}")
-    return number
+        return positive_number(rospy.get_param(name, default), name, unit)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
 
 
 class SkillManagerNode:
