@@ -6,6 +6,9 @@ catkin_python_setup()
 
 catkin_package()
 
+# The action example's server (rosrun skiros2_examples test_action_server)
+catkin_install_python(PROGRAMS nodes/test_action_server DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # The example's ontologies and scenes (owl/, the world model's workspace_dir) and its launch files
 install(DIRECTORY launch owl DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
