@@ -12,6 +12,8 @@
   <exec_depend>skiros2_task</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
+  <exec_depend>actionlib_msgs</exec_depend>
+  <exec_depend>skiros2_std_reasoners</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>skiros2_msgs</exec_depend>
   <exec_depend>skiros2_common</exec_depend>
@@ -21,4 +23,5 @@
   <exec_depend>python3-pybullet-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>tf2_msgs</test_depend>
 </package>
