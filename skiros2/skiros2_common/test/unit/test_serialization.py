@@ -115,10 +115,12 @@ def test_decodes_hand_written_original_json():
 def test_not_serializable_values():
     class Opaque:
         pass
-    p = Param("D", "", {"k": Opaque()}, ParamTypes.Required)
+    p = Param("D", "", {"k": Opaque(), "n": 1}, ParamTypes.Required)
     data = json.loads(utils.serializeParam(p).param)
-    assert data["values"] == ["NotSerializable"]
-    assert roundtrip_param(p).values == []
+    assert data["values"] == [{"k": "NotSerializable", "n": 1}]      # the part JSON cannot carry, as the original
+    assert roundtrip_param(p).values == [{"k": "NotSerializable", "n": 1}]
+    whole = Param("O", "", [Opaque()], ParamTypes.Required)
+    assert json.loads(utils.serializeParam(whole).param)["values"] == ["NotSerializable"]
 
 
 def test_param_map_roundtrip():
@@ -216,14 +218,16 @@ def test_type_names():
                                                                                  "dict", "list"]
     assert utils.str2type("skiros_wm::Element") is Element
     assert utils.str2type("float") is float and utils.str2type("unicode") is str
-    assert utils.str2type("collections.OrderedDict") is OrderedDict
+    with pytest.raises(DeserializationError, match="unknown type name 'collections.OrderedDict'"):
+        utils.str2type("collections.OrderedDict")           # never imported
+    assert utils.type2str(OrderedDict) == "dict"            # a subclass of a builtin is sent as the builtin
 
 
 def test_registered_class_roundtrip():
     class Pose:
         def __init__(self, x, y):
             self.x, self.y = x, y
-    utils.registerClass(Pose, lambda p: {"x": p.x, "y": p.y}, lambda d: Pose(d["x"], d["y"]), "test::Pose")
+    utils.registerClass("test::Pose", Pose, lambda _enc, p: {"x": p.x, "y": p.y}, lambda d: Pose(d["x"], d["y"]))
     back = roundtrip_param(Param("P", "", Pose(1, 2), ParamTypes.Required))
     assert back.dataType() is Pose and (back.value.x, back.value.y) == (1, 2)
     assert json.loads(utils.serializeParam(Param("P", "", Pose(1, 2), ParamTypes.Required)).param)["type"] == "test::Pose"

@@ -170,4 +170,4 @@ def holder_from_msg(msg, manager=""):
     return SkillHolder(manager, msg.type, msg.name, utils.deserializeParamMap(msg.params))
 
 
-utils.registerClass(SkillHolder, SkillHolder.toDict, SkillHolder.fromDict, "SkillHolder")
+utils.registerClass("SkillHolder", SkillHolder, lambda _encoder, holder: holder.toDict(), SkillHolder.fromDict)
