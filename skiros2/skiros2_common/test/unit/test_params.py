@@ -40,7 +40,9 @@ def test_param_basic_fields():
     p = Param("Duration", "How long", 2.0, ParamTypes.Required)
     assert p.key == "Duration" and p.description == "How long"
     assert p.values == [2.0] and p.default == 2.0 and p.defaults == [2.0]
-    assert p.getDefaultValue() == 2.0 and p.getDefaultValue(3) is None
+    assert p.getDefaultValue() == 2.0
+    with pytest.raises(IndexError):
+        p.getDefaultValue(3)          # as the original: None only when there is no default
     assert p.getDefaultValues() == [2.0]
     assert p.hasSpecifiedDefault() and p.hasDefaultValues()
     p.description = "new"
@@ -50,7 +52,7 @@ def test_param_basic_fields():
 
 def test_param_of_type_has_no_default():
     p = Param("Out", "", int, ParamTypes.Optional)
-    assert p.values == [] and p.defaults == [] and p.default is None
+    assert p.values == [] and p.defaults == [] and p.default is None and p.getDefaultValue(3) is None
     assert not p.hasSpecifiedDefault()
     assert p.hasDefaultValues()
     p.setValue(3)
@@ -149,7 +151,8 @@ def test_toElement_plain_param():
     assert e.type == "skiros:Parameter" and e.label == "Duration"
     assert e.getProperty("rdfs:comment").value == "Wait time"
     assert e.getProperty("skiros:ParameterType").value == 1
-    assert e.getProperty("skiros:DataType").value == "float"
+    assert e.getProperty("skiros:DataType").dataType() is float    # the type itself, as the original
+    assert e.getProperty("skiros:DataType").values == []
     assert e.getProperty("skiros:Default").values == [1.5]
     assert e.getProperty("skiros:Value").values == [3.0]
     assert e.getRelations() == []
@@ -157,7 +160,7 @@ def test_toElement_plain_param():
 
 def test_toElement_type_only_param_has_no_default_nor_value():
     e = Param("Out", "", str, ParamTypes.Inferred).toElement()
-    assert e.getProperty("skiros:DataType").value == "str"
+    assert e.getProperty("skiros:DataType").dataType() is str and not e.getProperty("skiros:DataType").isSpecified()
     assert e.getProperty("skiros:ParameterType").value == 2
     assert not e.hasProperty("skiros:Default") and not e.hasProperty("skiros:Value")
 

@@ -169,7 +169,8 @@ def test_getValue_and_getValues():
     p = Property("k", [1, 2])
     assert p.getValue() == 1
     assert p.getValue(1) == 2
-    assert p.getValue(5) is None
+    with pytest.raises(IndexError):
+        p.getValue(5)           # None only when the property has no value (the original's behaviour)
     assert Property("k", int).getValue() is None
     assert p.getValues() is p.values
 
@@ -236,11 +237,14 @@ def test_setValuesFromStr_and_getValuesStr():
     p.setValuesFromStr("1;2.5;3")
     assert p.values == [1.0, 2.5, 3.0]
     assert p.getValuesStr() == "1.0;2.5;3.0"
-    p.setValuesFromStr("")
-    assert p.values == []
+    with pytest.raises(ValueError):
+        p.setValuesFromStr("")  # one empty item, which is no float (the original's behaviour)
+    assert p.values == [1.0, 2.5, 3.0]
     s = Property("k", str)
     s.setValuesFromStr("a;b")
     assert s.getValuesStr() == "a;b"
+    s.setValuesFromStr("")
+    assert s.values == [""]
     with pytest.raises(ValueError):
         Property("k", int).setValuesFromStr("1;x")
 

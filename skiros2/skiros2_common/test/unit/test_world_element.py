@@ -102,13 +102,15 @@ def test_typed_setProperty_replaces_an_existing_property_type():
     assert e.getProperty("k").values == [4] and e.getProperty("k").dataType() is int
 
 
-def test_typed_setProperty_bad_value_or_datatype_logged(errors):
+def test_typed_setProperty_bad_value_or_datatype_logged(errors, caplog):
     e = Element("t")
-    e.setProperty("k", 1)
-    e.setProperty("k", "abc", "xsd:int")
-    e.setProperty("k", "1", "xsd:nonsense")
-    assert e.getProperty("k").values == [1]
-    assert len(errors()) == 2
+    e.setProperty("k", 1.5)
+    e.setProperty("k", "abc", "xsd:int")       # the property is an int one now, left empty (as the original)
+    assert e.getProperty("k").dataType() is int and e.getProperty("k").values == []
+    assert len(errors()) == 1 and "abc" in errors()[0]
+    e.setProperty("k", "1", "xsd:nonsense")    # warned; the type comes from the value
+    assert e.getProperty("k").dataType() is str and e.getProperty("k").values == ["1"]
+    assert any("xsd:nonsense" in r.getMessage() for r in caplog.records)
 
 
 def test_setProperty_wrong_type_on_existing_logged_and_ignored(errors):
@@ -361,7 +363,7 @@ def test_getAssociatedReasonerId(reasoner):
     assert e.getAssociatedReasonerId(":Position") == "FakeReasoner"
     assert e.getAssociatedReasonerId("skiros:near") == "FakeReasoner"
     assert e.getAssociatedReasonerId("skiros:Pos") == "FakeReasoner"
-    assert e.getAssociatedReasonerId("skiros:unknown") is None
+    assert e.getAssociatedReasonerId("skiros:unknown") == ""
 
 
 def test_unknown_data_code_raises(reasoner):
@@ -414,10 +416,11 @@ def test_printState():
     assert repr(e) == "skiros:Product-3-cup"
     e.setProperty("skiros:Size", 2)
     e.addRelation("-1", "skiros:contain", "skiros:Part-1")
-    text = e.printState(verbose=True)
-    assert text.startswith("skiros:Product-3-cup")
-    assert "skiros:Size:[2]" in text and "-1-skiros:contain-skiros:Part-1" in text
-    assert "skiros:Size" not in e.printState(verbose=True, filter="contain")
+    e.setProperty("skiros:Color", "red")
+    relation = "{'src': '-1', 'type': 'skiros:contain', 'dst': 'skiros:Part-1', 'state': True, 'abstract': False}"
+    assert e.printState(verbose=True) == f"skiros:Product-3-cup\nskiros:Size:[2]\nskiros:Color:['red']\n{relation}"
+    assert e.printState(verbose=True, filter="skiros:Color") == f"skiros:Product-3-cup\nskiros:Color:['red']\n{relation}"
+    assert e.printState(verbose=True, filter="Color") == f"skiros:Product-3-cup\n{relation}"   # a key, not a part
 
 
 # --- DiscreteReasoner base ------------------------------------------------------------------------

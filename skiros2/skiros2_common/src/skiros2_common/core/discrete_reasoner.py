@@ -50,9 +50,7 @@ class DiscreteReasoner:
     # --- element properties ---------------------------------------------------------------------
     def addProperties(self, element):
         """Tags the element with this reasoner and adds its default properties."""
-        name = self.__class__.__name__
-        if not element.hasProperty("skiros:DiscreteReasoner", name):
-            element.appendProperty("skiros:DiscreteReasoner", name)
+        element._tag_reasoner(self.__class__.__name__)
         self.onAddProperties(element)
 
     def removeProperties(self, element):

@@ -82,10 +82,14 @@ class Param(Property):
         return self._default
 
     def getDefaultValue(self, index=0):
-        try:
-            return self._default[index]
-        except IndexError:
+        """The default value at ``index``; None when there is no default.
+
+        Raises:
+            IndexError: there are defaults, but not at ``index``.
+        """
+        if not self._default:
             return None
+        return self._default[index]
 
     def getDefaultValues(self):
         return self._default
@@ -109,11 +113,12 @@ class Param(Property):
         self._values = copy.deepcopy(self._default)
         self._touch()
 
-    def hasChanges(self, since, tolerance_us=1):
-        """True if a setter ran after ``since`` (a datetime or a time.time() float)."""
+    def hasChanges(self, since, tolerance=1):
+        """True if a setter ran more than ``tolerance`` microseconds after ``since`` (a datetime, as in the
+        original, or a time.time() float)."""
         if isinstance(since, datetime):
             since = since.timestamp()
-        return self.last_update > since + tolerance_us * 1e-6
+        return self.last_update > since + tolerance * 1e-6
 
     def toElement(self):
         """The parameter as a ``skiros:Parameter`` world element (used to register skills)."""
@@ -127,7 +132,7 @@ class Param(Property):
                 if v.id:
                     e.addRelation("-1", "skiros:hasValue", v.id)
         else:
-            e.setProperty("skiros:DataType", self._data_type.__name__)
+            e.setProperty("skiros:DataType", self._data_type)  # the type itself: a property of that type, no value
             if self._default:
                 e.setProperty("skiros:Default", list(self._default))
             if self._values:
@@ -193,8 +198,8 @@ class ParamHandler:
         return {k: p for k, p in self._params.items() if p.paramType in kinds}
 
     def getElementParams(self):
-        """The params whose values are world elements."""
-        return {k: p for k, p in self._params.items() if p.dataTypeIs(Element)}
+        """The params that hold a world element (a type-only Element param without value is not one)."""
+        return {k: p for k, p in self._params.items() if isinstance(p.value, Element)}
 
     def addParam(self, key, value, param_type, description=""):
         self._params[key] = Param(key, description, value, param_type)
@@ -302,7 +307,15 @@ class ParamHandler:
                 self._params[key].makeDefault(param.values)
 
     def printState(self):
-        return "\n".join(p.printState() for p in self._params.values())
+        """Each param as ``key:[values] `` (an Element param with a value: ``key: <element> ``), in order; every
+        entry ends with a space, as the original's (``'MyDict:[] '``; ``''`` when empty)."""
+        text = ""
+        for p in self._params.values():
+            if p.isSpecified() and p.dataTypeIs(Element):
+                text += f"{p.key}: {p.value.printState()} "
+            else:
+                text += p.printState() + " "
+        return text
 
     def __repr__(self):
         return f"ParamHandler({list(self._params)})"

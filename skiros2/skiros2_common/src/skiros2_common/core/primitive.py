@@ -61,7 +61,7 @@ class PrimitiveBase(SkillCore):
             first = param.value
             if first is None or not first.id:
                 continue
-            if not (param.hasChanges(since, tolerance_us=0) or any(e.getLastUpdate() > since for e in param.values)):
+            if not (param.hasChanges(since, tolerance=0) or any(e.getLastUpdate() > since for e in param.values)):
                 continue
             for i, e in enumerate(param.values):
                 if e.id:

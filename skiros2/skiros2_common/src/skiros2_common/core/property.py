@@ -7,6 +7,7 @@ import skiros2_common.tools.logger as log
 
 _TRUE_STRINGS = ("true", "1", "yes", "on")
 _FALSE_STRINGS = ("false", "0", "no", "off", "")
+_PRINT_LIMIT = 500
 
 
 def parse_bool(text):
@@ -23,6 +24,10 @@ def parse_bool(text):
     raise ValueError(f"'{text}' is not a boolean (use true or false)")
 
 
+class EmptyListError(ValueError, IndexError):
+    """A Property made from an empty list, which has no type (the original raised IndexError here)."""
+
+
 class Property:
     """A key with a typed, ordered list of values.
 
@@ -32,7 +37,7 @@ class Property:
             or a type (``str``, ``float``, ``Element`` ...) for a property without values.
 
     Raises:
-        ValueError: an empty list, or a list mixing types.
+        ValueError: a list mixing types; an empty list (EmptyListError, also an IndexError).
 
     Setters log a type mismatch and ignore the value, as the original SkiROS2 does; skill
     libraries rely on that. Ints are accepted (and converted) where floats are expected.
@@ -46,7 +51,7 @@ class Property:
             self._values = []
         elif isinstance(value, list):
             if not value:
-                raise ValueError(f"Property {key}: an empty list has no type; pass the type instead")
+                raise EmptyListError(f"Property {key}: an empty list has no type; pass the type instead")
             self._data_type = type(value[0])
             for v in value:
                 if not self._accepts(v):
@@ -78,9 +83,10 @@ class Property:
         return self._data_type
 
     def dataTypeIs(self, value):
-        """True if ``value`` (a type or an instance) is of this property's type."""
+        """For a type: True if it is this property's type (exactly, as the original). For an instance: True if
+        the property accepts it (an instance of the type; an int where floats are expected)."""
         if isinstance(value, type):
-            return value is self._data_type or issubclass(value, self._data_type)
+            return value is self._data_type
         return self._accepts(value)
 
     def makeInstance(self):
@@ -123,11 +129,14 @@ class Property:
         return len(self._values) > 1
 
     def getValue(self, index=0):
-        """The value at ``index``, or None when there is none."""
-        try:
-            return self._values[index]
-        except IndexError:
+        """The value at ``index``; None when the property has no value.
+
+        Raises:
+            IndexError: the property has values, but not at ``index``.
+        """
+        if not self._values:
             return None
+        return self._values[index]
 
     def getValues(self):
         return self._values
@@ -216,14 +225,16 @@ class Property:
         self.setValue(value, index)
 
     def setValuesFromStr(self, text):
-        """Parses a ``;``-separated list of values (empty text clears).
+        """Parses a ``;``-separated list of values and sets them all (nothing changes when one does not parse).
+
+        As the original, every item counts: ``""`` is one empty item (``[""]`` for a str property; an error for
+        a number).
 
         Raises:
             ValueError: an item does not parse as the property's type.
         """
-        items = text.split(";") if text != "" else []
         parsed = []
-        for item in items:
+        for item in text.split(";"):
             try:
                 parsed.append(self._value_from_str(item))
             except (ValueError, SyntaxError, TypeError) as e:
@@ -235,9 +246,9 @@ class Property:
         return ";".join(str(v) for v in self._values)
 
     def printState(self):
-        """``"key:[v1, v2]"``, cut after 500 characters."""
-        text = f"{self._key}:{self._values}"
-        return text if len(text) <= 500 else text[:500] + "...]"
+        """``"key:[v1, v2]"``; a value list of 500 characters or more is cut to its first 500 and ``" ...]"``."""
+        values = str(self._values)
+        return f"{self._key}:{values}" if len(values) < _PRINT_LIMIT else f"{self._key}:{values[:_PRINT_LIMIT]} ...]"
 
     def __repr__(self):
         return self.printState()

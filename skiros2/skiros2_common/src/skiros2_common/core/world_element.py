@@ -21,6 +21,14 @@ SELF = "-1"
 """Stands for the element itself at one end of a relation."""
 
 
+def _new_property(key, value):
+    """The property ``setProperty`` creates: typed from the value, or of the type given; None or an empty list
+    make an empty str property."""
+    if value is None or (isinstance(value, list) and not value):
+        return Property(key, str)
+    return Property(key, value)
+
+
 def _convert(value, datatype):
     if isinstance(value, datatype):
         return value
@@ -148,18 +156,21 @@ class Element:
         return self._id == ""
 
     def getIdNumber(self):
-        """The number after the last ``-`` of the id, or -1 when there is none."""
-        head, sep, tail = self._id.rpartition("-")
-        if not sep or not head:
+        """The integer between the first and the second ``-`` of the id (after its ``#``, if it has one):
+        ``skiros:Starter-145`` -> 145; -1 when there is no ``-`` or no integer there."""
+        tail = self._id[max(self._id.find("#"), 0):]
+        parts = tail.split("-")
+        if len(parts) < 2:
             return -1
         try:
-            return int(tail)
+            return int(parts[1])
         except ValueError:
             return -1
 
     def setUri(self, number):
         """Sets the id to ``<type>-<number>``."""
         self._id = f"{self._type}-{number}"
+        self._touch()
 
     # --- properties -----------------------------------------------------------------------------
     @property
@@ -193,44 +204,37 @@ class Element:
             raise KeyError(f"{self.printState()} has no property '{key}' (it has {sorted(self._properties)})") from None
 
     def setProperty(self, key, value, datatype=None, force_convertion=False):
-        """Sets the values of a property, creating it if needed.
+        """Sets the values of a property, creating it if needed (reference §4.1a).
 
         Args:
             key: property name.
-            value: a value, a list of values, or None (a property without values).
-            datatype: ``xsd:double|float|int|integer|boolean|string``: the property gets that type
-                and the values are converted to it.
+            value: a value, a list of values, a type (``setProperty("k", float)``: a property of that type without
+                value, which a later ``setProperty("k", 0.5)`` fills), or None (no value).
+            datatype: ``xsd:double|float|int|integer|boolean|string``: the property is replaced by one of that type
+                and the values are converted to it (an unknown datatype is logged; the type then comes from the value).
             force_convertion: convert the values to the existing property's type.
+
+        An existing property keeps its type: a value of another type is logged as an error and ignored.
+
+        Raises:
+            ValueError: a new property from a list mixing types.
         """
-        values = value if isinstance(value, list) else ([] if value is None else [value])
         reasoners_before = list(self._properties[key].values) \
             if key == "skiros:DiscreteReasoner" and key in self._properties else []
-        if datatype is not None:
+        if datatype:
             pytype = _XSD_TYPES.get(datatype)
             if pytype is None:
-                log.error("setProperty", f"{key}: unknown datatype '{datatype}' (known: {sorted(_XSD_TYPES)}). Ignored.")
-                return
-            try:
-                converted = [_convert(v, pytype) for v in values]
-            except (TypeError, ValueError) as e:
-                log.error("setProperty", f"{key}: cannot convert {values!r} to {datatype}: {e}. Ignored.")
-                return
-            prop = Property(key, pytype)
-            prop.setValues(converted)
-            self._properties[key] = prop
-        elif key in self._properties:
-            prop = self._properties[key]
-            if force_convertion:
-                try:
-                    values = [_convert(v, prop.dataType()) for v in values]
-                except (TypeError, ValueError) as e:
-                    log.error("setProperty", f"{key}: cannot convert {values!r} to {prop.dataType().__name__}: {e}")
-                    return
-            prop.setValues(values)
-        elif values:
-            self._properties[key] = Property(key, values)
+                log.warn("setProperty", f"{key}: datatype '{datatype}' not recognized (known: {sorted(_XSD_TYPES)}); "
+                                        "the type is taken from the value")
+                self._properties.pop(key, None)
+            else:
+                self._properties[key] = Property(key, pytype)
+                force_convertion = True
+        prop = self._properties.get(key)
+        if prop is None:
+            self._properties[key] = _new_property(key, value)
         else:
-            self._properties[key] = Property(key, str)
+            self._set_existing(prop, value, force_convertion)
         self._touch()
         if key == "skiros:DiscreteReasoner":
             now = self._properties[key].values
@@ -241,18 +245,38 @@ class Element:
                 if name not in reasoners_before:
                     self._attach_reasoner(name)
 
+    @staticmethod
+    def _set_existing(prop, value, force_convertion):
+        if value is None:
+            prop.setValues(None)
+            return
+        if force_convertion and not isinstance(value, type):
+            values = value if isinstance(value, list) else [value]
+            try:
+                value = [_convert(v, prop.dataType()) for v in values]
+            except (TypeError, ValueError) as e:
+                log.error("setProperty", f"{prop.key}: cannot convert {values!r} to {prop.dataType().__name__}: {e}. "
+                                         "Ignored.")
+                return
+        prop.setValues(value)
+
     def appendProperty(self, key, value):
-        """Adds a value to a property, creating it if needed."""
+        """Adds a value to a property; an absent property is created as by ``setProperty(key, value)``."""
         if key in self._properties:
             self._properties[key].addValue(value)
+            self._touch()
         else:
-            self._properties[key] = Property(key, value)
-        self._touch()
+            self.setProperty(key, value)
 
     def removeProperty(self, key):
-        """Removes a property (no error if absent)."""
-        if self._properties.pop(key, None) is not None:
-            self._touch()
+        """Removes a property (no error if absent); removing ``skiros:DiscreteReasoner`` detaches its reasoners."""
+        prop = self._properties.pop(key, None)
+        if prop is None:
+            return
+        self._touch()
+        if key == "skiros:DiscreteReasoner":
+            for name in prop.values:
+                self._detach_reasoner(name)
 
     # --- relations ------------------------------------------------------------------------------
     @staticmethod
@@ -263,11 +287,18 @@ class Element:
         return x
 
     def addRelation(self, subj, pred, obj, value=True, abstract=False):
-        """Adds a relation; ``"-1"`` stands for this element.
+        """Adds a relation (no duplicates); ``"-1"`` stands for this element.
 
         An end that is an Element without id makes a local relation, written to the world model
-        when this element is added through the world model interface.
+        when this element is added through the world model interface; one with an id stands for its id.
+
+        Raises:
+            ValueError: an end that is neither an id (str) nor an Element.
         """
+        for end in (subj, obj):
+            if not isinstance(end, (str, Element)):
+                raise ValueError(f"{self.printState()}: a relation end must be an id (str) or an Element, got "
+                                 f"{type(end).__name__} {end!r}")
         subj, obj = self._end(subj), self._end(obj)
         rel = {"src": subj, "type": pred, "dst": obj, "state": value, "abstract": abstract}
         if isinstance(subj, Element) or isinstance(obj, Element):
@@ -285,20 +316,22 @@ class Element:
         return None
 
     def setRelation(self, subj, pred, obj, value=True, abstract=False):
-        """Replaces the relations of ``pred`` on this element's side(s), then adds this one."""
+        """Adds the relation after removing the others of ``pred`` that share its ``"-1"`` end(s).
+
+        ``setRelation("-1", p, x)`` replaces every relation ``("-1", p, *)``; ``setRelation(x, p, "-1")`` every
+        ``(*, p, "-1")``; with ``"-1"`` on neither side, every relation of ``p`` is removed first (the original's rule).
+        """
         subj, obj = self._end(subj), self._end(obj)
-        self._relations = [r for r in self._relations if not (
-            r["type"] == pred and ((subj == SELF and r["src"] == SELF) or (obj == SELF and r["dst"] == SELF)))]
+        replaced = self.getRelations(subj if subj == SELF else "", pred, obj if obj == SELF else "")
+        self._relations = [r for r in self._relations if not any(r is old for old in replaced)]
         self.addRelation(subj, pred, obj, value, abstract)
 
     def getRelations(self, subj="", pred=None, obj=""):
-        """The relations matching the filters: ``""`` (or an empty pred list) matches anything."""
-        if pred is None or pred == []:
-            preds = None
-        elif isinstance(pred, str):
-            preds = None if pred == "" else {pred}
-        else:
-            preds = set(pred)
+        """The relations matching the filters: ``""`` matches anything; ``pred`` is a predicate or a list of them
+        (``[]``, ``""`` or a list whose first item is ``""``: any predicate)."""
+        if isinstance(pred, str):
+            pred = [pred]
+        preds = None if not pred or pred[0] == "" else set(pred)
         return [r for r in self._relations
                 if (subj == "" or r["src"] == subj) and (obj == "" or r["dst"] == obj)
                 and (preds is None or r["type"] in preds)]
@@ -309,12 +342,18 @@ class Element:
         return matches[0] if matches else None
 
     def hasRelation(self, subj, pred, obj, value=True, abstract=False):
-        """True if the relation is there (``"-1"`` and this element's id are interchangeable)."""
+        """True if the relation is there. As the original, a subject ``"-1"`` or ``""`` (else such an object) is
+        also tried as this element's id; and a relation stored with ``"-1"`` is found when asked with the id."""
         if self._find_relation(subj, pred, obj, value, abstract):
             return True
-        if self._id:
-            s = self._id if subj == SELF else SELF if subj == self._id else subj
-            o = self._id if obj == SELF else SELF if obj == self._id else obj
+        if not subj or subj == SELF:
+            if self._find_relation(self._id, pred, obj, value, abstract):
+                return True
+        elif (not obj or obj == SELF) and self._find_relation(subj, pred, self._id, value, abstract):
+            return True
+        if self._id and self._id in (subj, obj):
+            s = SELF if subj == self._id else subj
+            o = SELF if obj == self._id else obj
             return self._find_relation(s, pred, o, value, abstract) is not None
         return False
 
@@ -330,7 +369,12 @@ class Element:
             self.removeRelation(r)
 
     def removeRelation2(self, subj, pred, obj, value=True, abstract=False):
-        self.removeRelation({"src": subj, "type": pred, "dst": obj, "state": value, "abstract": abstract})
+        """Removes the relation with exactly these fields; logs an error when there is none."""
+        relation = {"src": subj, "type": pred, "dst": obj, "state": value, "abstract": abstract}
+        if self._find_relation(subj, pred, obj, value, abstract) is None:
+            log.error("removeRelation2", f"{self.printState()} has no relation {relation}: nothing removed")
+            return
+        self.removeRelation(relation)
 
     # --- reasoner data --------------------------------------------------------------------------
     def _attach_reasoner(self, name):
@@ -349,10 +393,21 @@ class Element:
             return
         reasoner.onRemoveProperties(self)
 
+    def _tag_reasoner(self, name):
+        """Adds ``name`` to ``skiros:DiscreteReasoner`` without attaching the reasoner; False if it was there."""
+        prop = self._properties.get("skiros:DiscreteReasoner")
+        if prop is None:
+            self._properties["skiros:DiscreteReasoner"] = Property("skiros:DiscreteReasoner", name)
+        elif prop.find(name) < 0:
+            prop.addValue(name)
+        else:
+            return False
+        self._touch()
+        return True
+
     def setReasoner(self, name):
         """Tags the element with a reasoner, which adds its default properties."""
-        if not self.hasProperty("skiros:DiscreteReasoner", name):
-            self.appendProperty("skiros:DiscreteReasoner", name)
+        if self._tag_reasoner(name):
             self._attach_reasoner(name)
 
     def unsetReasoner(self, name):
@@ -362,13 +417,14 @@ class Element:
             self._detach_reasoner(name)
 
     def getAssociatedReasonerId(self, key):
-        """Name of the reasoner that owns a data code, relation or property, or None."""
+        """Name of the reasoner that owns a data code, relation or property, or ``""`` (the original's answer)."""
         reasoners.ensure_loaded()
-        return reasoners.by_data_code.get(key) or reasoners.by_relation.get(key) or reasoners.by_property.get(key)
+        return reasoners.by_data_code.get(key) or reasoners.by_relation.get(key) or reasoners.by_property.get(key) \
+            or ""
 
     def _reasoner_for(self, code):
         name = self.getAssociatedReasonerId(code)
-        if name is None:
+        if not name:
             raise KeyError(f"No loaded reasoner handles data '{code}' (loaded: {sorted(reasoners.by_name)})")
         return reasoners.get(name)
 
@@ -380,11 +436,12 @@ class Element:
         return self._reasoner_for(code).getData(self, code)
 
     def setData(self, code, data):
-        """Sets reasoner data (attaching the reasoner if needed)."""
+        """Sets reasoner data (attaching the reasoner if needed); returns what the reasoner's setData returns."""
         reasoner = self._reasoner_for(code)
         self.setReasoner(reasoner.__class__.__name__)
-        reasoner.setData(self, data, code)
+        result = reasoner.setData(self, data, code)
         self._touch()
+        return result
 
     # --- matching -------------------------------------------------------------------------------
     def isInstance(self, abstract, wmi):
@@ -416,13 +473,14 @@ class Element:
 
     # --- printing -------------------------------------------------------------------------------
     def printState(self, verbose=False, filter=""):
-        """``"<id or type>-<label>"``; with verbose, the properties and relations too."""
+        """``"<id or type>-<label>"``; with verbose, a line per property (only the key ``filter`` if given) and a
+        line per relation (its dict), as the original."""
         text = f"{self._id if self._id else self._type}-{self._label}"
         if not verbose:
             return text
         lines = [text]
-        lines += [f"  {p.printState()}" for k, p in self._properties.items() if filter in k]
-        lines += [f"  {r['src']}-{r['type']}-{r['dst']}" for r in self._relations if filter in r["type"]]
+        lines += [p.printState() for k, p in self._properties.items() if filter in ("", k)]
+        lines += [str(r) for r in self._relations]
         return "\n".join(lines)
 
     def __repr__(self):
