@@ -167,9 +167,9 @@ def _encode_values(values):
     return encoded
 
 
-def _decode_value(data, cls, name):
-    """One value of wire type ``name`` (type ``cls``), or None for a NotSerializable placeholder."""
-    decoder = types.decoder_for(name)
+def _decode_value(data, cls, name, decoder):
+    """One value of wire type ``name`` (type ``cls``, decoded by ``decoder`` if not None), or None for a
+    NotSerializable placeholder."""
     if decoder is not None:
         try:
             value = decoder(data)
@@ -195,8 +195,9 @@ def _decode_values(values, cls, name, what):
     """Decodes a JSON list of values of wire type ``name``; NotSerializable placeholders are dropped."""
     if not isinstance(values, list):
         raise DeserializationError(f"{what}: 'values' must be a JSON list, got {str(values)[:200]}")
+    decoder = types.decoder_for(name)
     try:
-        return [v for v in (_decode_value(x, cls, name) for x in values) if v is not None]
+        return [v for v in (_decode_value(x, cls, name, decoder) for x in values) if v is not None]
     except DeserializationError as e:
         raise DeserializationError(f"{what}: {e}") from None
 
