@@ -10,6 +10,18 @@ import os
 
 import pytest
 
+try:  # property-based tests keep no example database and write nothing into the source tree
+    import tempfile
+
+    from hypothesis import settings as _hypothesis_settings
+    from hypothesis.configuration import set_hypothesis_home_dir
+
+    set_hypothesis_home_dir(os.path.join(tempfile.gettempdir(), f"skiros2-hypothesis-{os.getuid()}"))
+    _hypothesis_settings.register_profile("skiros2", database=None)
+    _hypothesis_settings.load_profile("skiros2")
+except ImportError:
+    pass
+
 # pytest's importlib mode names a test module after its path from the root (skiros2_msgs.test.x) and
 # inserts the missing parents into sys.modules as empty namespace modules, which would shadow the
 # real packages of the devel space. Importing the real packages first keeps them.

@@ -432,7 +432,8 @@ def test_bad_input_is_refused_with_a_reason(client, server):
                            lambda: client.query_srv(query_string="INSERT DATA { skiros:a skiros:b skiros:c }",
                                                     context="", cut_prefix=True)],
         "unknown action": [lambda: client.get("fetch", msgs.WmElement(id="skiros:Scene-0"))],
-        "unknown context": [lambda: client.get("get", msgs.WmElement(id="skiros:Scene-0"), context="nowhere")],
+        "in context 'nowhere' (the context is empty": [
+            lambda: client.get("get", msgs.WmElement(id="skiros:Scene-0"), context="nowhere")],
     }
     for expected, calls in cases.items():
         for call in calls:

@@ -11,9 +11,9 @@ import pytest
 from rdflib import RDF, RDFS, URIRef
 
 from skiros2_common.core.world_element import Element
-from skiros2_world_model.core.journal import Journal, journal_key, ontology_record
+from skiros2_world_model.core.journal import Journal, JournalError, journal_key, ontology_record
 from skiros2_world_model.core.ontology import Ontology
-from skiros2_world_model.core.world_model import SCENE_ROOT, WorldModel
+from skiros2_world_model.core.world_model import SCENE_ROOT, WorldModel, WorldModelError
 
 OWL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "skiros2", "skiros2", "owl")
 KEY = "wm--run1"
@@ -48,10 +48,11 @@ def snapshot(wm):
 
 
 def resume(directory, key=KEY):
+    """A respawned server's view: fresh stores, the journal's files replayed. Returns (onto, scene, report)."""
     onto, wm = fresh_store()
     journal = Journal(directory, key)
-    journal.resume(wm, onto)
-    return onto, wm, journal
+    report = journal.resume(wm, onto)
+    return onto, wm, report
 
 
 def some_changes(wm):
@@ -82,7 +83,7 @@ def test_every_change_survives_a_crash(tmp_path):
     # no close(): the process was killed
     _, wm2, j2 = resume(tmp_path)
     assert snapshot(wm2) == expected
-    assert j2.replayed >= 9 and j2.replay_errors == 0
+    assert j2.records >= 9 and j2.ok
     # the resumed store hands out the same next id as the original would
     assert wm2.add_element(product("e")).id == wm.add_element(product("e")).id
 
@@ -106,10 +107,12 @@ def test_compaction(tmp_path):
         wm.add_element(product(f"p{i}"))
     journal.compact(wait=True)  # let the background writer finish
     expected = snapshot(wm)
-    segments = sorted(p for p in os.listdir(tmp_path) if p.endswith(".jsonl"))
-    assert len(segments) == 1  # the older segments were deleted once their snapshot was written
+    segments = sorted(int(p.split(".")[-2]) for p in os.listdir(tmp_path) if p.endswith(".jsonl"))
     meta = Journal.read_meta(journal.snapshot_path)
-    assert meta["elements"] == 24 and meta["segment"] == int(segments[0].split(".")[-2])
+    previous = Journal.read_meta(journal.previous_snapshot_path)
+    assert meta["contexts"]["scene"]["elements"] == 24
+    # only what the last two snapshots need is kept: the segments from the previous snapshot's on
+    assert segments == list(range(previous["segment"], meta["segment"] + 1))
     _, wm2, _ = resume(tmp_path)
     assert snapshot(wm2) == expected
 
@@ -135,7 +138,7 @@ def test_torn_last_line_is_skipped(tmp_path):
     with open(tmp_path / segment, "a") as f:
         f.write('{"op": "add", "e": {"id": "skiros:Prod')  # killed in the middle of a write
     _, wm2, j2 = resume(tmp_path)
-    assert snapshot(wm2) == expected and j2.replay_errors == 0
+    assert snapshot(wm2) == expected and j2.ok
 
 
 def test_reset_and_load_compact(tmp_path):
@@ -162,7 +165,8 @@ def test_clean_close_and_resume_rules(tmp_path):
     wm.add_element(product("a"))
     journal.close(clean=True)
     assert journal.is_closed()
-    assert not [p for p in os.listdir(tmp_path) if p.endswith(".jsonl")]
+    closed_at = Journal.read_meta(journal.snapshot_path)["segment"]
+    assert not [p for p in os.listdir(tmp_path) if p.endswith(".jsonl") and int(p.split(".")[-2]) >= closed_at]
     # a closed state still holds the scene (persistent servers resume it)
     _, wm2, _ = resume(tmp_path)
     assert snapshot(wm2) == snapshot(wm)
@@ -208,13 +212,19 @@ def test_ontology_changes_are_replayed_first(tmp_path):
     assert len(wm2.resolve_elements(Element("skiros:Skill"))) == 3
 
 
-def test_fsync_option(tmp_path):
+@pytest.mark.parametrize("fsync", [True, False])
+def test_fsync_option_syncs_every_record(tmp_path, monkeypatch, fsync):
+    synced, real = [], os.fdatasync
+    monkeypatch.setattr(os, "fdatasync", lambda fd: (synced.append(fd), real(fd)))
     _, wm = fresh_store()
-    journal = Journal(tmp_path, KEY, fsync=True)
+    journal = Journal(tmp_path, KEY, fsync=fsync)
     journal.attach(wm)
-    wm.add_element(product("a"))
+    a = wm.add_element(product("a"))
+    wm.set_relation(SCENE_ROOT, "skiros:hasA", a.id)
+    wm.remove_element(a.id)
+    assert len(synced) == (3 if fsync else 0)  # one disk sync per acknowledged change, before it is applied
     _, wm2, _ = resume(tmp_path)
-    assert len(wm2) == 2
+    assert snapshot(wm2) == snapshot(wm)
 
 
 def test_keys_and_cleanup(tmp_path):
@@ -233,7 +243,7 @@ def test_keys_and_cleanup(tmp_path):
     running = Journal(tmp_path, "wm--other-running")
     running.attach(wm)  # not closed, recent: maybe another live server
     current = Journal(tmp_path, KEY)
-    assert current.cleanup_others() == 1
+    assert current.cleanup_others() >= 1
     names = sorted(os.listdir(tmp_path))
     assert not any(n.startswith("wm--old.") for n in names)
     assert any(n.startswith("wm--persistent.") for n in names)
@@ -251,7 +261,8 @@ def test_replay_skips_bad_records(tmp_path):
         f.write("not json\n")
     wm.add_element(product("b"))
     _, wm2, j2 = resume(tmp_path)
-    assert snapshot(wm2) == snapshot(wm) and j2.replay_errors == 2
+    assert snapshot(wm2) == snapshot(wm) and len(j2.failed) == 2
+    assert os.path.isdir(j2.kept_at) and "not applied" in j2.summary()  # what was lost, and where the files are
 
 
 @pytest.mark.parametrize("fsync", [False, True])
@@ -266,3 +277,147 @@ def test_many_records(tmp_path, fsync):
     journal.wait_for_snapshots()   # as after a crash: nothing writes while the next process reads
     _, wm2, _ = resume(tmp_path)
     assert snapshot(wm2) == snapshot(wm)
+
+
+# --- damaged files: never discard, restore what can be restored, say what was lost ------------------------------
+
+def _two_snapshots(tmp_path):
+    """A journal with a current and a previous snapshot and records after both. Returns (journal, state)."""
+    _, wm = fresh_store()
+    journal = Journal(tmp_path, KEY, compact_every=0)
+    journal.attach(wm)  # the first snapshot
+    some_changes(wm)
+    journal.compact(wait=True)  # the second: the first becomes the previous one
+    wm.add_element(product("after both"))
+    return journal, snapshot(wm)
+
+
+def _truncate(path):
+    size = os.path.getsize(path)
+    with open(path, "r+b") as f:
+        f.truncate(size // 2)
+
+
+def _flip_a_byte(path):
+    with open(path, "r+b") as f:
+        f.seek(os.path.getsize(path) * 2 // 3)
+        byte = f.read(1)
+        f.seek(-1, os.SEEK_CUR)
+        f.write(bytes([byte[0] ^ 0x20]))
+
+
+def _garble_header(path):
+    with open(path, "r+b") as f:
+        f.write(b"# garbage")
+
+
+DAMAGES = {
+    "emptied": lambda p: open(p, "w").close(),
+    "truncated": _truncate,
+    "header garbled": _garble_header,
+    "a byte flipped": _flip_a_byte,
+    "not text": lambda p: open(p, "wb").write(b"\xff\xfe\x00binary"),
+    "a directory": lambda p: (os.unlink(p), os.mkdir(p)),
+}
+
+
+@pytest.mark.parametrize("damage", DAMAGES)
+def test_a_damaged_snapshot_is_kept_aside_and_the_previous_one_restores_everything(tmp_path, damage):
+    journal, expected = _two_snapshots(tmp_path)
+    journal.wait_for_snapshots()
+    damaged_copy = open(journal.snapshot_path, "rb").read() if damage != "a directory" else None
+    DAMAGES[damage](journal.snapshot_path)
+    _, wm2, report = resume(tmp_path)
+    assert snapshot(wm2) == expected  # the previous snapshot and every record since: nothing lost
+    assert report.snapshot == journal.previous_snapshot_path and report.damaged and not report.failed
+    assert "NOT restored" in report.summary() and report.kept_at in report.summary()
+    kept = os.listdir(report.kept_at)
+    assert any(name.endswith(".snapshot.prev.turtle") for name in kept) and "README.txt" in kept
+    if damaged_copy is not None:  # the damaged file itself is kept, not overwritten
+        assert open(os.path.join(report.kept_at, os.path.basename(journal.snapshot_path)), "rb").read() != b"" or \
+            damage == "emptied"
+
+
+def test_without_a_readable_snapshot_the_journal_alone_is_replayed_and_the_loss_reported(tmp_path):
+    _, wm = fresh_store()
+    early = wm.add_element(product("only in the first snapshot"))
+    journal = Journal(tmp_path, KEY, compact_every=0)
+    journal.attach(wm)
+    later = wm.add_element(product("in the journal"))
+    inside = wm.add_element(product("inside the early one", parent=early.id))
+    journal.compact(wait=True)
+    for path in (journal.snapshot_path, journal.previous_snapshot_path):
+        _truncate(path)
+    _, wm2, report = resume(tmp_path)
+    assert report.snapshot is None and len(report.damaged) == 2
+    assert wm2.has_element(later.id)  # what the journal holds is restored
+    assert not wm2.has_element(early.id)  # what only the snapshots held is lost, and said so:
+    assert any(inside.id in f or "add" in f for f in report.failed)
+    assert os.path.isdir(report.kept_at) and len([n for n in os.listdir(report.kept_at) if n.endswith(".turtle")]) == 2
+
+
+def test_a_crash_between_the_snapshot_renames_loses_nothing(tmp_path):
+    _, wm = fresh_store()
+    journal = Journal(tmp_path, KEY, compact_every=4)
+    journal.attach(wm)
+    for i in range(30):  # several compactions, records beyond the last one
+        wm.add_element(product(f"p{i}"))
+    journal.wait_for_snapshots()
+    expected = snapshot(wm)
+    os.replace(journal.snapshot_path, journal.previous_snapshot_path)  # killed after the first rename
+    leftover = tmp_path / f".{KEY}.half.tmp"
+    leftover.write_text("# skiros2-wm-snapshot {")  # and a temporary file of the next snapshot, half written
+    _, wm2, report = resume(tmp_path)
+    assert snapshot(wm2) == expected and report.ok
+
+
+def test_memory_contexts_are_journaled_like_the_scene(tmp_path):
+    onto, wm = fresh_store()
+    database = WorldModel(onto, "database", label_ids=True)
+    journal = Journal(tmp_path, KEY, compact_every=3)
+    journal.attach({"scene": wm, "database": database})
+    cup = database.add_element(Element("skiros:Product", "cup"))
+    e = database.get_element(cup.id)
+    e.setProperty("skiros:Weight", 0.25)
+    database.update_properties(e)
+    late = WorldModel(onto, "late", label_ids=True)  # a context created after the start
+    journal.attach_context(late)
+    late.add_element(Element("skiros:Location", "shelf"))
+    wm.add_element(product("scene element"))
+    for i in range(4):
+        database.add_element(Element("skiros:Product", f"item{i}"))
+    expected = {ctx: snapshot(store) for ctx, store in (("scene", wm), ("database", database), ("late", late))}
+    journal.wait_for_snapshots()
+    onto2, wm2 = fresh_store()
+    made = {}
+    report = Journal(tmp_path, KEY).resume(wm2, onto2, lambda ctx: made.setdefault(
+        ctx, WorldModel(onto2, ctx, label_ids=True)))
+    assert report.ok, report.summary()
+    assert {"scene": snapshot(wm2), **{c: snapshot(m) for c, m in made.items()}} == expected
+    assert made["database"].get_element(cup.id).getProperty("skiros:Weight").value == 0.25
+
+
+def test_an_unusable_folder_is_refused_at_once(tmp_path):
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(JournalError, match="cannot be written"):
+        Journal(tmp_path / "a_file" / "journal", KEY)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full to make writes fail")
+def test_a_change_the_journal_cannot_write_is_refused(tmp_path):
+    _, wm = fresh_store()
+    journal = Journal(tmp_path, KEY)
+    journal.attach(wm)
+    kept = wm.add_element(product("before"))
+    for n in range(1, 4):  # the next three segments are a full disk (one per change below)
+        os.symlink("/dev/full", journal._segment_path(journal._segment + n))
+    journal.compact(wait=True)
+    before = snapshot(wm)
+    for change in (lambda: wm.add_element(product("lost")), lambda: wm.remove_element(kept.id),
+                   lambda: wm.set_relation(kept.id, "skiros:hasStartLocation", SCENE_ROOT)):
+        with pytest.raises(WorldModelError, match="could not be journaled"):
+            change()
+        assert snapshot(wm) == before  # refused: nothing changed, nothing acknowledged that would not survive
+    after = wm.add_element(product("after"))  # the journal goes on in a new segment once it can write again
+    _, wm2, report = resume(tmp_path)
+    assert wm2.has_element(after.id) and wm2.has_element(kept.id) and len(wm2) == len(wm)

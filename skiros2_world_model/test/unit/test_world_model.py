@@ -101,9 +101,9 @@ def test_add_assigns_ids_and_keeps_free_numbers(wm):
     assert b.id == "skiros:Product-7" and e.id == "skiros:Product-7"  # written back into the element
     starter = Element("skiros:Starter", "s", "skiros:Starter-7")  # number 7 is taken (numbers are global)
     s = wm.add_element(starter)
-    assert s.id == "skiros:Starter-2"
+    assert s.id == "skiros:Starter-8"  # the number after the highest handed out
     ids = [wm.add_element(product(str(i))).id for i in range(3)]
-    assert ids == ["skiros:Product-3", "skiros:Product-4", "skiros:Product-5"]
+    assert ids == ["skiros:Product-9", "skiros:Product-10", "skiros:Product-11"]
 
 
 def test_add_stores_everything_and_mirrors_it(wm, onto):
@@ -244,7 +244,9 @@ def test_get_recursive(wm):
     d = wm.add_element(product("d"))
     loc = wm.add_element(Element("skiros:Location", "l"))
     wm.set_relation(a.id, "skiros:hasA", loc.id)
-    wm.set_relation(c.id, "skiros:contain", a.id)  # a loop
+    with pytest.raises(WorldModelError, match="cycle of spatial relations"):
+        wm.set_relation(c.id, "skiros:contain", a.id)
+    wm.set_relation(c.id, "skiros:hasStartLocation", a.id)  # a loop over scene properties that are not spatial
     ids = [e.id for e in wm.get_recursive(SCENE_ROOT)]
     assert ids == [SCENE_ROOT, a.id, b.id, c.id, loc.id, d.id]
     assert [e.id for e in wm.get_recursive(a.id, "skiros:contain")] == [a.id, b.id, c.id]
@@ -286,13 +288,13 @@ def test_update_element(wm):
     e.removeProperty("skiros:ContainerState")
     e.removeRelation({"src": SCENE_ROOT, "type": "skiros:contain", "dst": "-1"})
     e.addRelation(b.id, "skiros:contain", "-1")
-    e.addRelation("-1", "skiros:hasA", b.id)
+    e.addRelation("-1", "skiros:hasStartLocation", b.id)
     new = wm.update_element(e)
     assert new.label == "renamed" and new.type == "skiros:Starter"
     assert new.getProperty("skiros:Weight").values == [1.0, 2.0]
     assert not new.hasProperty("skiros:ContainerState")
     assert not wm.get_relations(SCENE_ROOT, "skiros:contain", a.id)
-    assert wm.get_relations(b.id, "skiros:contain", a.id) and wm.get_relations(a.id, "skiros:hasA", b.id)
+    assert wm.get_relations(b.id, "skiros:contain", a.id) and wm.get_relations(a.id, "skiros:hasStartLocation", b.id)
     assert [x.id for x in wm.resolve_elements(Element("skiros:Product", "renamed"))] == [a.id]
     assert wm.resolve_elements(Element("skiros:Product", "a")) == []
     assert sparql_ids(wm, "skiros:Starter") == [a.id]
@@ -378,7 +380,7 @@ def test_reasoners_parse_and_may_reject(wm):
 def test_remove_element(wm, onto):
     a = wm.add_element(product("a"))
     b = wm.add_element(product("b", parent=a.id))
-    wm.set_relation(b.id, "skiros:hasA", a.id)
+    wm.set_relation(b.id, "skiros:hasStartLocation", a.id)
     removed = wm.remove_element(a.id)
     assert removed.id == a.id and removed.label == "a"
     assert wm.ids() == [SCENE_ROOT, b.id]
@@ -386,7 +388,7 @@ def test_remove_element(wm, onto):
     assert not wm.get_element(SCENE_ROOT).getRelations(pred="skiros:contain")
     assert not list(wm._ctx.triples((onto.lightstring2uri(a.id), None, None)))
     assert not list(wm._ctx.triples((None, None, onto.lightstring2uri(a.id))))
-    assert wm.add_element(product("c")).id == a.id  # the number is free again
+    assert wm.add_element(product("c")).id != a.id  # an id is not reused right after its element was removed
     with pytest.raises(WorldModelError, match="unknown element id"):
         wm.remove_element("skiros:Product-99")
 
@@ -430,8 +432,8 @@ def test_listeners_see_relations_then_the_operation(wm):
     wm.update_properties(wm.get_element(a.id), "me")
     assert events == [("update", [a.id], None, "me")]
     events.clear()
-    wm.remove_recursive(SCENE_ROOT, "me")
-    assert events[-1] == ("remove_recursive", [SCENE_ROOT], None, "me")
+    wm.remove_recursive(a.id, "me")
+    assert events[-1] == ("remove_recursive", [a.id], None, "me")
     assert ("remove", [], {"src": SCENE_ROOT, "type": "skiros:contain", "dst": a.id}, "me") in events
     events.clear()
     wm.reset()
@@ -447,7 +449,7 @@ def test_save_and_load_round_trip(wm, tmp_path):
     e.setProperty("skiros:Data", {"nested": {"n": 1}})
     e.setProperty("skiros:Count", 7)
     e.setProperty("skiros:PublishTf", True)
-    e.setProperty("skiros:PositionX", float("nan"))
+    e.setProperty("skiros:VelocityX", float("nan"))
     e.addRelation("-1", "skiros:partReference", "skiros:starter")
     wm.add_element(e)
     path = tmp_path / "sub" / "scene.turtle"
@@ -456,8 +458,8 @@ def test_save_and_load_round_trip(wm, tmp_path):
     wm.reset()
     assert wm.load(path) == 3
     after = state(wm)[0]
-    nan_b = after["skiros:Product-2"][2].pop("skiros:PositionX")
-    before["skiros:Product-2"][2].pop("skiros:PositionX")
+    nan_b = after["skiros:Product-2"][2].pop("skiros:VelocityX")
+    before["skiros:Product-2"][2].pop("skiros:VelocityX")
     assert math.isnan(nan_b[0])
     assert {k: (t, lbl, {p: sorted(map(str, v)) for p, v in props.items()}, rels)
             for k, (t, lbl, props, rels) in after.items()} == \
@@ -504,7 +506,7 @@ skiros:LargeBox-3 a owl:NamedIndividual, skiros:LargeBox ; rdfs:label "box" ;
     box = wm.get_element("skiros:LargeBox-3")
     assert box.getProperty("skiros:PositionX").value == 0.5
     assert box.hasRelation(SCENE_ROOT, "skiros:contain", "-1")
-    assert wm.add_element(product()).id == "skiros:Product-1"
+    assert wm.add_element(product()).id == "skiros:Product-4"  # after the highest number of the file
 
 
 def test_label_id_contexts(onto):

@@ -13,17 +13,24 @@ rdflib is not thread-safe: every method holds ``lock``; callers that use ``graph
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import threading
+import time
 from collections import OrderedDict, defaultdict
 from collections.abc import Iterable
 
+import rdflib.plugins.sparql
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Dataset, Graph, Literal, URIRef
 from rdflib.namespace import NamespaceManager
 from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.parser import parseUpdate
+from rdflib.plugins.sparql.parserutils import CompValue
 from rdflib.term import Node
+
+from .errors import WorldModelError
+from .rdf_terms import check_iri
 
 __all__ = ["Ontology", "OntologyError"]
 
@@ -43,10 +50,47 @@ _OBJECT_PROPERTY_TYPES = (OWL.ObjectProperty, OWL.TransitiveProperty, OWL.Symmet
                           OWL.ReflexiveProperty, OWL.IrreflexiveProperty, OWL.InverseFunctionalProperty)
 _RESTRICTION_KINDS = (OWL.someValuesFrom, OWL.allValuesFrom, OWL.hasValue)
 _QUERY_CACHE_SIZE = 256
+_MAX_QUERY_LENGTH = 100_000
+_ADD_CHUNK = 5000  # triples added per hold of the lock when a file is loaded
+
+rdflib.plugins.sparql.SPARQL_LOAD_GRAPHS = False  # FROM <...> never reads a file or a URL
 
 
-class OntologyError(Exception):
+class QueryBudget:
+    """How long a SPARQL query may run (seconds) and how many rows it may answer."""
+
+    def __init__(self, seconds: float = 2.0, rows: int = 10_000):
+        self.seconds = seconds
+        self.rows = rows
+
+
+class _OverBudget(Exception):
+    pass
+
+
+def _outside_the_store(node) -> str | None:
+    """What in a query's algebra would reach outside the store (SERVICE, FROM, FROM NAMED), or None."""
+    if isinstance(node, CompValue):
+        if node.name == "ServiceGraphPattern":
+            return "SERVICE (queries see the world model only)"
+        if node.name == "DatasetClause":
+            return "FROM / FROM NAMED (queries see the world model only; use the context parameter)"
+        return next((w for w in map(_outside_the_store, node.values()) if w), None)
+    if isinstance(node, (list, tuple)):
+        return next((w for w in map(_outside_the_store, node) if w), None)
+    return None
+
+
+class OntologyError(WorldModelError):
     """A bad ontology file, name, prefix or SPARQL query; the message says what was wrong and where."""
+
+
+class _NoDeadline:
+    def __enter__(self):
+        pass
+
+    def __exit__(self, *exc):
+        return False
 
 
 class _Dataset(Dataset):
@@ -195,6 +239,8 @@ class Ontology:
         self._classes = self._props = None
         self._datatype_props, self._object_props, self._ranges = set(), set(), {}
         self._dirty = True
+        self.budget = QueryBudget()
+        """The time and row budget of every :meth:`query`."""
 
     def namespaces(self) -> dict[str, str]:
         """All bound prefixes (aliases included) and their namespaces."""
@@ -222,23 +268,29 @@ class Ontology:
 
     def lightstring2uri(self, name) -> URIRef:
         """``prefix:name`` -> IRI; ``:x`` or ``x`` -> default prefix; a full IRI (or ``<IRI>``) -> its URIRef;
-        rdflib terms are returned as they are. Raises: OntologyError: empty name or unknown prefix."""
+        rdflib terms are returned as they are. Raises: OntologyError: empty name, unknown prefix, or a name whose
+        IRI is not valid (it could not be written as Turtle: spaces, ``<>"{}|^`\\``, control characters...)."""
         if isinstance(name, Node):
             return name
         text = name.strip() if isinstance(name, str) else ""
         if not text:
             raise OntologyError(f"not a name: {name!r}")
         if text.startswith("<") and text.endswith(">"):
-            return URIRef(text[1:-1])
-        if "#" in text or "://" in text or text.startswith(("http:", "https:")):
-            return URIRef(text)
-        prefix, sep, local = text.partition(":")
-        prefix, local = (prefix, local) if sep else ("", text)
-        namespace = self._prefixes.get(prefix or self.default_prefix)
-        if namespace is None:
-            what = f"prefix {prefix!r}" if prefix else f"default prefix {self.default_prefix!r}"
-            raise OntologyError(f"unknown {what} in {name!r}")
-        return URIRef(namespace + local)
+            iri = text[1:-1]
+        elif "#" in text or "://" in text or text.startswith(("http:", "https:")):
+            iri = text
+        else:
+            prefix, sep, local = text.partition(":")
+            prefix, local = (prefix, local) if sep else ("", text)
+            namespace = self._prefixes.get(prefix or self.default_prefix)
+            if namespace is None:
+                what = f"prefix {prefix!r}" if prefix else f"default prefix {self.default_prefix!r}"
+                raise OntologyError(f"unknown {what} in {name!r}")
+            iri = namespace + local
+        why = check_iri(iri)
+        if why:
+            raise OntologyError(f"{name!r} is not a valid name: its IRI {why}")
+        return URIRef(iri)
 
     def uri2lightstring(self, uri) -> str:
         """IRI -> ``prefix:name`` when its namespace has a prefix, else the IRI; literal -> its Python value as str."""
@@ -284,7 +336,15 @@ class Ontology:
         context_id = context_id or os.path.splitext(os.path.basename(path))[0].lower()
         with self.lock:
             context = self.graph.graph(URIRef(context_id))
-            context.addN((s, p, o, context) for s, p, o in parsed)
+        triples = iter(parsed)
+        while True:  # a large file is added in chunks: other clients are served in between
+            chunk = list(itertools.islice(triples, _ADD_CHUNK))
+            if not chunk:
+                break
+            with self.lock:
+                context.addN((s, p, o, context) for s, p, o in chunk)
+                self._dirty = True
+        with self.lock:
             for onto in sorted(o for o in parsed.subjects(RDF.type, OWL.Ontology) if isinstance(o, URIRef)):
                 prefix, namespace = _ontology_prefix(str(onto))
                 if prefix:
@@ -418,21 +478,66 @@ class Ontology:
         Each row becomes one string: its terms as ``prefix:name`` (literals as their value) if cut_prefix, else in
         N3 form; in a row of several terms each is followed by a space, as in the original's ontology/query
         service. An unbound variable is an empty term; ASK gives one row, True or False; an unknown context gives
-        no rows. Prepared queries are cached. Raises: OntologyError: syntax error, UPDATE, evaluation error.
+        no rows. Prepared queries are cached.
+
+        A query sees the store only (SERVICE, FROM and FROM NAMED are refused) and runs within :attr:`budget`
+        (time and rows): past it, it is stopped and refused, so that it holds the lock for a bounded time.
+        Raises: OntologyError: empty query, syntax error, UPDATE, outside the store, over budget, evaluation error.
         """
+        if not isinstance(sparql, str) or not sparql.strip():
+            raise OntologyError("empty SPARQL query (send a SELECT, ASK, CONSTRUCT or DESCRIBE query)")
+        if len(sparql) > _MAX_QUERY_LENGTH:
+            raise OntologyError(f"SPARQL query of {len(sparql)} characters (at most {_MAX_QUERY_LENGTH})")
         with self.lock:
             prepared = self._prepared(sparql)
             target = self.graph if not context else next(
                 (g for g in self.graph.graphs() if g.identifier == URIRef(context)), None)
             if target is None:
                 return []
+            budget = self.budget
             try:
-                result = target.query(prepared)
-                rows = [(Literal(bool(result.askAnswer)),)] if result.type == "ASK" else list(result)
+                with self._deadline(time.monotonic() + budget.seconds):
+                    result = target.query(prepared)
+                    if result.type == "ASK":
+                        rows = [(Literal(bool(result.askAnswer)),)]
+                    else:
+                        rows = list(itertools.islice(result, budget.rows + 1))
+            except _OverBudget:
+                raise OntologyError(f"SPARQL query stopped: it ran longer than its budget of {budget.seconds:g} s "
+                                    "(restrict its patterns, or add a LIMIT)") from None
             except Exception as exc:
                 raise OntologyError(f"SPARQL query failed: {exc}") from exc
+            if len(rows) > budget.rows:
+                raise OntologyError(f"SPARQL query stopped: more than {budget.rows} rows (add a LIMIT, or restrict "
+                                    "its patterns)")
             write = self.uri2lightstring if cut_prefix else _n3
             return ["".join(write(t) + " " for t in row) if len(row) > 1 else write(row[0]) for row in rows]
+
+    def _deadline(self, deadline):
+        """While the context is open, every triple the store hands out checks the deadline (raises _OverBudget):
+        a query is stopped wherever rdflib spends its time. Call holding the lock."""
+        store = self.graph.store
+        plain = store.triples
+
+        def triples(*args, **kwargs):
+            if time.monotonic() > deadline:
+                raise _OverBudget()
+            for n, found in enumerate(plain(*args, **kwargs)):
+                if n % 256 == 255 and time.monotonic() > deadline:
+                    raise _OverBudget()
+                yield found
+
+        class _Restore:
+            def __enter__(self):
+                store.triples = triples
+
+            def __exit__(self, *exc):
+                del store.triples  # back to the class's method
+                return False
+
+        if "triples" in vars(store):
+            return _NoDeadline()
+        return _Restore()
 
     def warm_up(self):
         """Run one SPARQL query, so that the first client query does not pay rdflib's start-up cost."""
@@ -452,6 +557,9 @@ class Ontology:
                 raise OntologyError(f"SPARQL syntax error: {exc}") from exc
             raise OntologyError("SPARQL UPDATE refused: queries are read-only (change the ontology with "
                                 "add_triples / remove_triples)") from None
+        outside = _outside_the_store(prepared.algebra)
+        if outside:
+            raise OntologyError(f"SPARQL query refused: it uses {outside}")
         self._queries[sparql] = prepared
         if len(self._queries) > _QUERY_CACHE_SIZE:
             self._queries.popitem(last=False)
@@ -464,8 +572,10 @@ class Ontology:
             rest = self._answers.get((hierarchy, relation, uri))
             if rest is None:
                 table = getattr(getattr(self, hierarchy), relation)
-                rest = tuple(sorted(self.uri2lightstring(t) for t in table.get(uri, ()) if t != uri))
-                self._answers[(hierarchy, relation, uri)] = rest
+                found = table.get(uri)
+                rest = tuple(sorted(self.uri2lightstring(t) for t in found if t != uri)) if found else ()
+                if found is not None:  # only known terms are cached: unknown names must not grow the memory
+                    self._answers[(hierarchy, relation, uri)] = rest
             return [self.uri2lightstring(uri), *rest]
 
     def _ensure_hierarchy(self):

@@ -1,12 +1,13 @@
-"""The scene store of the world model: individuals kept as Elements, with indexes, mirrored into rdflib.
+"""The individuals store of the world model: the elements of one context (the scene, or a memory context such
+as ``database``), kept as Elements with indexes and mirrored into rdflib.
 
 The master copy of each individual is a record in a dict ``id -> record``; indexes are kept current on every
 change: ids by exact type, ids by label, outgoing and incoming relations per id (predicate -> ids) and relation
 pairs per predicate. ``get_element``, ``resolve_elements``, ``get_relations`` and ``get_recursive`` answer from
 them and never scan the graph or run SPARQL, so their cost does not grow with the size of the scene.
 
-The scene is also written, on every change, into one named graph of the ontology's rdflib Dataset (the mirror), so
-that SPARQL over the whole graph and saving to Turtle see it. The triple mapping (reference §4.3):
+The context is also written, on every change, into one named graph of the ontology's rdflib Dataset (the mirror),
+so that SPARQL over the whole graph and saving to Turtle see it. The triple mapping (reference §4.3):
 
 - ``(id rdf:type owl:NamedIndividual)``, ``(id rdf:type <type>)``, ``(id rdfs:label "<label>")``;
 - one literal per property value (multi-valued properties keep all their values): str ``xsd:string``, float
@@ -14,57 +15,63 @@ that SPARQL over the whole graph and saving to Turtle see it. The triple mapping
 - one triple per relation ``(src pred dst)``.
 
 Every public method holds one lock (the ontology's RLock, shared, so the mirror and SPARQL never race) and either
-fully succeeds or raises :class:`WorldModelError` naming what was wrong, leaving the scene unchanged. Reasoners
-(:class:`skiros2_common.core.discrete_reasoner.DiscreteReasoner`) see every add/update/remove first through their
-``parse(element, action)``; they get ``init(world_model)`` and may call back from their own thread.
+fully succeeds or raises :class:`WorldModelError` naming what was wrong, leaving the context unchanged. What is
+accepted can always be written as Turtle and read back (names are valid IRIs, values pass
+:func:`~skiros2_world_model.core.rdf_terms.checked_values`); spatial relations (sub-properties of
+``skiros:spatiallyRelated``) never form a cycle; pose values are finite.
 
-Change listeners are called (inside the lock, so in the order of the changes) with
-``(action, elements, relation, author)``: one call per relation added or removed (action "add"/"remove",
-``relation`` a dict ``{"src", "type", "dst"}``, no elements), then one per operation (action "add", "update",
-"remove", "remove_recursive" or "reset", the elements concerned, ``relation`` None).
+Reasoners (:class:`skiros2_common.core.discrete_reasoner.DiscreteReasoner`) see every add/update/remove first
+through their ``parse(element, action)``; they get ``init(world_model)`` and may call back from their own thread.
+
+A ``recorder`` (the journal) gets every change twice, inside the lock: ``write(context_id, record)`` before the
+change is applied — if it raises, the change is refused and nothing changes — and ``applied(context_id, record)``
+after. Change listeners are then called with ``(action, elements, relation, author)``: one call per relation added
+or removed (action "add"/"remove", ``relation`` a dict ``{"src", "type", "dst"}``, no elements), then one per
+operation (action "add", "update", "remove", "remove_recursive" or "reset", the elements concerned, ``relation``
+None).
 """
 
 from __future__ import annotations
 
 import copy
-import json
 import math
 import os
-import re
-import tempfile
 from collections.abc import Callable, Iterable
+from typing import Protocol
 
-from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 
 import skiros2_common.tools.logger as log
 from skiros2_common.core.property import Property
 from skiros2_common.core.world_element import SELF, Element
-from skiros2_common.tools.id_generator import IdGen
 
+from .errors import WorldModelError
+from .id_numbers import IdNumbers
 from .ontology import Ontology, OntologyError
+from .rdf_terms import STORABLE, TYPE_BY_NAME, LiteralCache, checked_values, value_of
+from .turtle_io import TurtleError, parse_turtle, to_turtle, write_atomically
 
-__all__ = ["SCENE_ROOT", "WorldModel", "WorldModelError"]
+__all__ = ["POSE_KEYS", "SCENE_ROOT", "ChangeRecorder", "WorldModel", "WorldModelError"]
 
 _TAG = "WorldModel"
 SCENE_ROOT = "skiros:Scene-0"
 """Id of the root of every scene."""
+POSE_KEYS = frozenset(f"skiros:{k}{a}" for k in ("Position", "Size") for a in "XYZ") | frozenset(
+    f"skiros:Orientation{a}" for a in "XYZW")
+"""Properties whose values must be finite numbers (a NaN pose breaks tf and every geometric reasoner)."""
 _HAS_TEMPLATE = "skiros:hasTemplate"
 _TEMPLATE = "skiros:Template"
+_SPATIAL = "skiros:spatiallyRelated"
 _ANY = ("", "Unknown")  # a template type or label that matches anything
-
-_STORABLE = {str: "str", float: "float", int: "int", bool: "bool", dict: "dict", list: "list"}
-_TYPE_BY_NAME = {name: cls for cls, name in _STORABLE.items()}
-_INT_TYPES = {XSD.integer, XSD.int, XSD.long, XSD.short, XSD.byte, XSD.nonNegativeInteger, XSD.positiveInteger,
-              XSD.negativeInteger, XSD.nonPositiveInteger, XSD.unsignedInt, XSD.unsignedLong, XSD.unsignedShort,
-              XSD.unsignedByte}
-_FLOAT_TYPES = {XSD.double, XSD.float, XSD.decimal}
-_DATATYPES = {str: XSD.string, float: XSD.double, bool: XSD.boolean, int: XSD.integer, dict: RDF.JSON,
-              list: RDF.JSON}
-_SAFE_LOCAL = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*")
+_NAME_CACHE_SIZE = 20_000
 
 
-class WorldModelError(Exception):
-    """A refused world-model operation; the message says what was wrong. The scene is unchanged."""
+class ChangeRecorder(Protocol):
+    """What a world model needs from a journal (see the module doc)."""
+
+    def write(self, context_id: str, record: dict) -> None: ...
+
+    def applied(self, context_id: str, record: dict) -> None: ...
 
 
 class _Record:
@@ -90,26 +97,10 @@ def _copy_property(prop):
     return new
 
 
-def _float_lexical(value):
-    if math.isnan(value):
-        return "NaN"
-    if math.isinf(value):
-        return "INF" if value > 0 else "-INF"
-    return repr(value)
-
-
-def _parse_error_text(exc):
-    """``line N: why`` from an rdflib parser exception."""
-    lines = getattr(exc, "lines", None)
-    why = getattr(exc, "_why", None)
-    if isinstance(lines, int) and why:
-        return f"line {lines + 1}: {why}"
-    text = str(exc)
-    found = re.search(r"at line (\d+)", text)
-    reason = re.search(r"Bad syntax \((.*?)\) at \^", text, re.S)
-    if found:
-        return f"line {found.group(1)}: {reason.group(1) if reason else text.strip().splitlines()[-1]}"
-    return " ".join(text.split())[:500] or type(exc).__name__
+def _stored_property(key, dtype, values):
+    prop = Property(key, dtype)
+    prop._values = values
+    return prop
 
 
 class WorldModel:
@@ -136,17 +127,17 @@ class WorldModel:
         self._out: dict[str, dict[str, dict]] = {}
         self._in: dict[str, dict[str, dict]] = {}
         self._by_pred: dict[str, dict] = {}
-        self._ids = IdGen()
-        self._number_users: dict[int, int] = {}
-        self._names: dict = {}  # any spelling -> canonical lightstring
-        self._uris: dict = {}  # canonical lightstring -> URIRef
+        self._ids = IdNumbers()
+        self._names: dict = {}  # spelling -> canonical lightstring, only for names known to be in use (bounded)
+        self._uris: dict = {}  # canonical lightstring -> URIRef, same rule
         self._known_classes: set = set()
         self._known_preds: set = set()
-        self._literals: dict = {t: {} for t in _STORABLE}
+        self._spatial: frozenset | None = None
+        self._literals = LiteralCache()
         self._reasoners: list = []
         self._listeners: list[Callable] = []
-        self.recorder: Callable[[dict], None] | None = None
-        """Called with a JSON-able record of every change, inside the lock, before the method returns (journal)."""
+        self.recorder: ChangeRecorder | None = None
+        """The journal (see the module doc)."""
 
     # --- listeners, reasoners ---------------------------------------------------------------------------------
 
@@ -190,7 +181,8 @@ class WorldModel:
     # --- names ----------------------------------------------------------------------------------------------------
 
     def _canon(self, name, what="name") -> str:
-        """The canonical lightstring of a name (``Foo`` and ``:Foo`` -> ``skiros:Foo``)."""
+        """The canonical lightstring of a name (``Foo`` and ``:Foo`` -> ``skiros:Foo``). Raises WorldModelError:
+        not a name, an unknown prefix, or not a valid IRI."""
         canon = self._names.get(name)
         if canon is not None:
             return canon
@@ -202,19 +194,29 @@ class WorldModel:
             uri = self._onto.lightstring2uri(name)
         except OntologyError as e:
             raise WorldModelError(f"{what} {name!r}: {e}") from None
-        canon = self._onto.uri2lightstring(uri)
-        if len(self._names) > 200_000:
+        return self._onto.uri2lightstring(uri)
+
+    def _remember(self, name, canon):
+        """Cache the spelling of a name in use (an id, a type, a predicate or a property key)."""
+        if len(self._names) >= _NAME_CACHE_SIZE:
             self._names.clear()
+            self._uris = {r: self._uris[r] for r in self._records if r in self._uris}
         self._names[name] = canon
         self._names[canon] = canon
-        self._uris[canon] = uri
-        return canon
 
     def _uri(self, canon) -> URIRef:
         uri = self._uris.get(canon)
         if uri is None:
             uri = self._onto.lightstring2uri(canon)
-            self._uris[canon] = uri
+            if canon in self._names:  # cached for names in use only
+                self._uris[canon] = uri
+        return uri
+
+    def _known_uri(self, canon) -> URIRef:
+        """The URIRef of a name that is in use: cached."""
+        uri = self._uris.get(canon)
+        if uri is None:
+            uri = self._uris[canon] = self._onto.lightstring2uri(canon)
         return uri
 
     def ontology_changed(self):
@@ -224,6 +226,7 @@ class WorldModel:
             self._uris.clear()
             self._known_classes.clear()
             self._known_preds.clear()
+            self._spatial = None
 
     def _check_type(self, etype, where) -> str:
         canon = self._canon(etype, f"{where}: type")
@@ -239,6 +242,7 @@ class WorldModel:
         if not known:
             raise WorldModelError(f"{where}: unknown type {etype!r} (not a class of the ontology)")
         self._known_classes.add(canon)
+        self._remember(etype, canon)
         return canon
 
     def _check_predicate(self, pred, where) -> str:
@@ -251,9 +255,12 @@ class WorldModel:
             raise WorldModelError(f"{where}: unknown relation predicate {pred!r} (not an object property of the "
                                   "ontology)")
         self._known_preds.add(canon)
+        self._remember(pred, canon)
         return canon
 
     def _is_ontology_individual(self, canon) -> bool:
+        """Whether ``canon`` is an individual of the dataset outside this context (a template, another context's
+        element)."""
         with self.lock:
             if canon in self._records:
                 return False
@@ -263,66 +270,58 @@ class WorldModel:
                 return False
             return any(True for _ in self._onto.graph.triples((uri, RDF.type, None)))
 
+    def _spatial_preds(self) -> frozenset:
+        if self._spatial is None:
+            try:
+                self._spatial = frozenset(self._onto.sub_properties(_SPATIAL))
+            except OntologyError:
+                self._spatial = frozenset()
+        return self._spatial
+
     # --- element <-> record -------------------------------------------------------------------------------------
 
-    def _literal(self, value, dtype):
-        """The mirror literal of a property value (cached: rdflib's Literal() costs 3-7 µs)."""
-        if dtype is str:
-            key = value
-        elif dtype is float:
-            key = _float_lexical(float(value))
-        elif dtype is bool:
-            key = "true" if value else "false"
-        elif dtype is int:
-            key = str(int(value))
-        else:
-            key = json.dumps(value)
-        cache = self._literals[dtype]
-        lit = cache.get(key)
-        if lit is None:
-            lit = Literal(key, datatype=_DATATYPES[dtype])
-            if len(cache) > 50_000:
-                cache.clear()
-            cache[key] = lit
-        return lit
+    @staticmethod
+    def _label(element, where) -> str:
+        label = element.label if isinstance(element.label, str) else str(element.label)
+        try:
+            checked_values([label], str)
+        except ValueError as e:
+            raise WorldModelError(f"{where}: label: {e}") from None
+        return label
 
     def _make_props(self, element, where) -> dict:
         props = {}
         for prop in element.properties:
             key = self._canon(prop.key, f"{where}: property")
+            self._remember(prop.key, key)
             dtype = prop.dataType()
             if dtype is tuple:
                 dtype = list
-            if dtype not in _STORABLE:
+            if dtype not in STORABLE:
                 raise WorldModelError(f"{where}: property {prop.key!r} holds {getattr(dtype, '__name__', dtype)} "
                                       "values, which cannot be stored (use str, float, int, bool, dict or list)")
-            values = prop.values
             try:
-                if dtype is float:
-                    values = [float(v) for v in values]
-                elif dtype is int:
-                    values = [int(v) for v in values]
-                elif dtype is list or dtype is dict:  # a JSON round trip checks and copies the values
-                    values = json.loads(json.dumps([list(v) if dtype is list else v for v in values]))
-                else:
-                    values = list(values)
+                values = checked_values(prop.values, dtype)
             except (TypeError, ValueError) as e:
-                raise WorldModelError(f"{where}: property {prop.key!r}: values {values!r} cannot be stored: {e}") from None
+                raise WorldModelError(f"{where}: property {prop.key!r}: values cannot be stored: {e}") from None
+            if key in POSE_KEYS and any(isinstance(v, (int, float)) and not math.isfinite(v) for v in values):
+                raise WorldModelError(f"{where}: property {prop.key!r} = {values!r}: a pose must be finite "
+                                      "(NaN and infinity are refused)")
             if key in props and props[key].values:
                 raise WorldModelError(f"{where}: property {prop.key!r} given twice (as {key})")
-            new = Property(key, dtype)
-            new._values = values
-            props[key] = new
+            props[key] = _stored_property(key, dtype, values)
         return props
 
     def _make_triples(self, eid, etype, label, props) -> tuple:
-        s = self._uri(eid)
-        triples = [(s, RDF.type, OWL.NamedIndividual), (s, RDF.type, self._uri(etype)), (s, RDFS.label, Literal(label))]
+        s = self._known_uri(eid)
+        triples = [(s, RDF.type, OWL.NamedIndividual), (s, RDF.type, self._known_uri(etype)),
+                   (s, RDFS.label, Literal(label))]
+        literal = self._literals.literal
         for key, prop in props.items():
-            p = self._uri(key)
+            p = self._known_uri(key)
             dtype = prop.dataType()
             for v in prop.values:
-                triples.append((s, p, self._literal(v, dtype)))
+                triples.append((s, p, literal(v, dtype)))
         return tuple(dict.fromkeys(triples))
 
     def _make_relations(self, element, eid, self_ids, where, pending=()) -> list:
@@ -352,6 +351,37 @@ class WorldModel:
                 raise WorldModelError(f"{where}: relation {text} does not involve the element (use \"-1\" for it)")
         return list(dict.fromkeys(rels))
 
+    def _check_acyclic(self, rels, where, removed=()):
+        """Refuse spatial relations that would make an element contain itself, directly or through others.
+
+        ``rels`` are the relations to add (some may exist already), ``removed`` those that go away in the same
+        change."""
+        spatial = self._spatial_preds()
+        new = [(s, d) for s, p, d in rels if p in spatial]
+        if not new:
+            return
+        extra: dict = {}
+        for s, d in new:
+            extra.setdefault(s, set()).add(d)
+        gone = {(s, d) for s, p, d in removed if p in spatial}
+        for s, d in new:
+            if s == d:
+                raise WorldModelError(f"{where}: {s} cannot be spatially related to itself")
+            seen, stack = {d}, [d]
+            while stack:  # does s already hang below d?
+                current = stack.pop()
+                children = set(extra.get(current, ()))
+                for p, dsts in self._out.get(current, {}).items():
+                    if p in spatial:
+                        children.update(x for x in dsts if (current, x) not in gone)
+                if s in children:
+                    raise WorldModelError(f"{where}: relation {s} -> {d} would make a cycle of spatial relations "
+                                          f"({d} already holds {s}, directly or through other elements)")
+                for c in children:
+                    if c not in seen:
+                        seen.add(c)
+                        stack.append(c)
+
     def _element(self, rec: _Record) -> Element:
         """A new Element (a copy) of a record, with its relations ("-1" for itself)."""
         e = Element(rec.type, rec.label, rec.id)
@@ -380,6 +410,7 @@ class WorldModel:
 
     def _index_add(self, rec):
         self._records[rec.id] = rec
+        self._remember(rec.id, rec.id)
         self._by_type.setdefault(rec.type, {})[rec.id] = None
         self._by_label.setdefault(rec.label, {})[rec.id] = None
         self._store.addN((s, p, o, self._ctx) for s, p, o in rec.triples)
@@ -390,6 +421,8 @@ class WorldModel:
         self._discard(self._by_type, rec.type, rec.id)
         self._discard(self._by_label, rec.label, rec.id)
         self._store.remove((self._uri(rec.id), None, None), self._ctx)  # data and outgoing relation triples
+        self._uris.pop(rec.id, None)
+        self._names.pop(rec.id, None)
 
     @staticmethod
     def _discard(index, key, eid):
@@ -432,37 +465,17 @@ class WorldModel:
             self._store.remove((self._uri(s), self._uri(p), self._uri(d)), self._ctx)
         return True
 
-    def _use_number(self, eid):
-        n = Element(eid=eid).getIdNumber() if not self._label_ids else -1
-        if n >= 0:
-            if not self._ids.hasId(n):
-                self._ids.getId(n)
-            self._number_users[n] = self._number_users.get(n, 0) + 1
-
-    def _release_number(self, eid):
-        n = Element(eid=eid).getIdNumber() if not self._label_ids else -1
-        if n >= 0 and n in self._number_users:
-            self._number_users[n] -= 1
-            if self._number_users[n] <= 0:
-                del self._number_users[n]
-                self._ids.removeId(n)
-
     def _new_id(self, etype, label, desired, taken):
+        """A new id and its number (-1 for label ids); ``taken``: ids of the same request."""
         if self._label_ids:
-            base = label or "unknown"
-            eid, i = self._canon(base, "id"), 0
-            while eid in self._records or eid in taken:
-                i += 1
-                eid = self._canon(f"{base}_{i}", "id")
+            eid = IdNumbers.label_id(label, lambda i: i in self._records or i in taken or
+                                     self._is_ontology_individual(i), lambda n: self._canon(n, "id"))
             return eid, -1
-        while True:
-            n = self._ids.getId(desired)
-            eid = f"{etype}-{n}"
-            if eid not in self._records and eid not in taken:
-                return eid, n
-            desired = -1  # defensive: the number is taken by an element IdGen does not know of
+        numbers = {n for n in taken.values() if n >= 0}
+        n = self._ids.new_number(desired, numbers)
+        return f"{etype}-{n}", n
 
-    # --- notifications ------------------------------------------------------------------------------------------
+    # --- notifications, journal ---------------------------------------------------------------------------------
 
     def _notify(self, action, elements, relation, author):
         for listener in list(self._listeners):
@@ -479,9 +492,17 @@ class WorldModel:
         for s, p, d in added:
             self._notify("add", [], {"src": s, "type": p, "dst": d}, author)
 
-    def _record(self, entry):
+    def _journal(self, entry):
+        """Hand a change to the journal before it is applied; a journal that cannot keep it refuses the change."""
         if self.recorder is not None:
-            self.recorder(entry)
+            try:
+                self.recorder.write(self.context_id, entry)
+            except Exception as e:
+                raise WorldModelError(f"the change could not be journaled ({e}): nothing was changed") from None
+
+    def _journaled(self, entry):
+        if self.recorder is not None:
+            self.recorder.applied(self.context_id, entry)
 
     def _parse(self, element, action):
         for r in list(self._reasoners):
@@ -493,11 +514,9 @@ class WorldModel:
             if ok is False:
                 raise WorldModelError(f"reasoner {r.__class__.__name__} rejected the {action} of {element.printState()}")
 
-    # --- journal records ----------------------------------------------------------------------------------------
-
     @staticmethod
     def _props_json(props) -> dict:
-        return {k: [_STORABLE[p.dataType()], p.values] for k, p in props.items()}
+        return {k: [STORABLE[p.dataType()], p.values] for k, p in props.items()}
 
     def _record_json(self, rec, relations) -> dict:
         return {"id": rec.id, "type": rec.type, "label": rec.label, "p": self._props_json(rec.props),
@@ -505,12 +524,7 @@ class WorldModel:
 
     @staticmethod
     def _props_from_json(data) -> dict:
-        props = {}
-        for key, (tname, values) in data.items():
-            prop = Property(key, _TYPE_BY_NAME[tname])
-            prop._values = list(values)
-            props[key] = prop
-        return props
+        return {key: _stored_property(key, TYPE_BY_NAME[tname], list(values)) for key, (tname, values) in data.items()}
 
     # --- public API: read ----------------------------------------------------------------------------------------
 
@@ -520,7 +534,12 @@ class WorldModel:
     @property
     def last_id(self) -> int:
         """The highest id number handed out since the last reset or load (-1: none)."""
-        return self._ids.getLastId()
+        return self._ids.last
+
+    def advance_ids(self, number: int):
+        """Never hand out ``number`` or a lower one again (a resumed context's highest number)."""
+        with self.lock:
+            self._ids.advance_to(number)
 
     @property
     def ontology(self) -> Ontology:
@@ -560,7 +579,7 @@ class WorldModel:
             canon = self._canon(eid, f"{where}id" if where else "id")
         rec = self._records.get(canon)
         if rec is None:
-            raise WorldModelError(f"{where}unknown element id {eid!r} (not in the {self.context_id})")
+            raise WorldModelError(f"{where}unknown element id {eid!r} (not in the context {self.context_id!r})")
         return rec
 
     def get_element(self, eid: str) -> Element:
@@ -595,7 +614,7 @@ class WorldModel:
                 if p == RDFS.label and isinstance(o, Literal):
                     continue
                 if isinstance(o, Literal):
-                    key, value = light(p), self._value(o)
+                    key, value = light(p), value_of(o)
                     prop = e._properties.get(key)
                     if prop is None:
                         e._properties[key] = Property(key, value)
@@ -692,7 +711,7 @@ class WorldModel:
             return result
 
     def get_relations(self, src: str = "", pred: str = "", dst: str = "") -> list[dict]:
-        """Relations ``{"src", "type", "dst"}`` of the scene between ``src`` and ``dst`` whose predicate is a
+        """Relations ``{"src", "type", "dst"}`` of the context between ``src`` and ``dst`` whose predicate is a
         sub-property of ``pred``; "" is a wildcard (the matching ids are filled in), "-1" is not."""
         return [{"src": s, "type": p, "dst": d} for s, p, d in self.get_relation_triples(src, pred, dst)]
 
@@ -720,12 +739,36 @@ class WorldModel:
                     result.extend((a, p, b) for a, b in self._by_pred.get(p, ()))
             return result
 
+    def schema_problems(self, limit: int = 5) -> list[str]:
+        """What this context uses that the ontology does not define (any more): types of elements, relation
+        predicates, individuals that relations point to. Empty when the context could be saved and loaded again.
+        Call after a change of the ontology (it forgets what it learnt about names first)."""
+        with self.lock:
+            self.ontology_changed()
+            problems = []
+            for t, ids in list(self._by_type.items()):
+                try:
+                    self._check_type(t, "")
+                except WorldModelError:
+                    problems.append(f"{t} is the type of {len(ids)} element(s), e.g. {next(iter(ids))}")
+            for p, pairs in list(self._by_pred.items()):
+                try:
+                    self._check_predicate(p, "")
+                except WorldModelError:
+                    s, d = next(iter(pairs))
+                    problems.append(f"{p} is the predicate of {len(pairs)} relation(s), e.g. {s} {p} {d}")
+            for d, preds in list(self._in.items()):
+                if d not in self._records and not self._is_ontology_individual(d):
+                    p, srcs = next(iter(preds.items()))
+                    problems.append(f"{d} is the object of relations, e.g. {next(iter(srcs))} {p} {d}")
+            return problems[:limit]
+
     # --- public API: modify --------------------------------------------------------------------------------------
 
     def add_element(self, e: Element, author: str = "") -> Element:
-        """Add an element; its id becomes ``<type>-<n>`` (its own number if free, else the lowest free one) and is
-        written into ``e``. Relations with "-1" at one end are the element's; the other end must exist.
-        Returns the stored element (a copy). Raises WorldModelError."""
+        """Add an element; its id becomes ``<type>-<n>`` (its own number if free, else the one after the highest
+        handed out) and is written into ``e``. Relations with "-1" at one end are the element's; the other end
+        must exist. Returns the stored element (a copy). Raises WorldModelError."""
         return self.add_elements([e], author)[0]
 
     def add_elements(self, elements: Iterable[Element], author: str = "") -> list[Element]:
@@ -739,7 +782,7 @@ class WorldModel:
                         raise WorldModelError(f"add: {e!r} is not an Element")
                     where = f"add {e.printState()}"
                     etype = self._check_type(e.type, where)
-                    label = e.label if isinstance(e.label, str) else str(e.label)
+                    label = self._label(e, where)
                     desired = -1 if self._label_ids else e.getIdNumber()
                     eid, number = self._new_id(etype, label, desired, taken)
                     taken[eid] = number
@@ -749,36 +792,36 @@ class WorldModel:
                     self._parse(e, "add")
                     where = f"add {e.printState()}"
                     etype = self._check_type(e.type, where)
-                    label = e.label if isinstance(e.label, str) else str(e.label)
+                    label = self._label(e, where)
                     props = self._make_props(e, where)
                     rels = self._make_relations(e, eid, self_ids, where, taken)
-                    prepared.append((e, _Record(eid, etype, label, props), rels))
+                    rec = _Record(eid, etype, label, props)
+                    if props.get(_TEMPLATE) and props[_TEMPLATE].values:
+                        target = self._safe_canon(props[_TEMPLATE].values[0])
+                        if target and self._is_ontology_individual(target):
+                            rels.append((eid, self._canon(_HAS_TEMPLATE), target))
+                    prepared.append((rec, rels))
+                self._check_acyclic([r for _, rels in prepared for r in rels], "add")
+                entries = [{"op": "add", "e": self._record_json(rec, rels)} for rec, rels in prepared]
+                for entry in entries:
+                    self._journal(entry)
             except Exception:
-                for number in taken.values():
-                    if number >= 0 and number not in self._number_users:
-                        self._ids.removeId(number)
                 for e, old in old_ids:
                     e._id = old
                 raise
-            added_rels, stored = [], []
-            for _e, rec, rels in prepared:
-                if rec.props.get(_TEMPLATE) and rec.props[_TEMPLATE].values:
-                    target = self._names.get(rec.props[_TEMPLATE].values[0]) or self._safe_canon(
-                        rec.props[_TEMPLATE].values[0])
-                    if target and self._is_ontology_individual(target):
-                        rels.append((rec.id, self._canon(_HAS_TEMPLATE), target))
+            added_rels = []
+            for rec, _rels in prepared:
                 rec.triples = self._make_triples(rec.id, rec.type, rec.label, rec.props)
                 self._index_add(rec)
-                if rec.id in taken and taken[rec.id] >= 0:
-                    self._number_users[taken[rec.id]] = self._number_users.get(taken[rec.id], 0) + 1
-                stored.append((rec, rels))
-            for _rec, rels in stored:
+                if taken[rec.id] >= 0:
+                    self._ids.commit(taken[rec.id])
+            for _rec, rels in prepared:
                 for r in rels:
                     if self._link(*r):
                         added_rels.append(r)
-            result = [self._element(rec) for rec, _ in stored]
-            for rec, rels in stored:
-                self._record({"op": "add", "e": self._record_json(rec, rels)})
+            result = [self._element(rec) for rec, _ in prepared]
+            for entry in entries:
+                self._journaled(entry)
             self._notify_relations(added_rels, (), author)
             self._notify("add", result, None, author)
             return result
@@ -803,10 +846,15 @@ class WorldModel:
                 rec = self._rec(e.id, f"{where}: ")
                 self._parse(e, "update")
                 etype = self._check_type(e.type, where)
-                label = e.label if isinstance(e.label, str) else str(e.label)
+                label = self._label(e, where)
                 props = self._make_props(e, where)
                 rels = self._make_relations(e, rec.id, {SELF, rec.id, e.id}, where)
                 prepared.append((_Record(rec.id, etype, label, props), rels))
+            removed_now = [r for new, rels in prepared for r in self._relations_of(new.id) if r not in set(rels)]
+            self._check_acyclic([r for _, rels in prepared for r in rels], "update", removed_now)
+            entries = [{"op": "update", "e": self._record_json(new, rels)} for new, rels in prepared]
+            for entry in entries:
+                self._journal(entry)
             added, removed, stored = [], [], []
             for new, rels in prepared:
                 old = self._records[new.id]
@@ -820,8 +868,9 @@ class WorldModel:
                     if self._link(*r):
                         added.append(r)
                 stored.append(new)
-                self._record({"op": "update", "e": self._record_json(new, self._relations_of(new.id))})
             result = [self._element(rec) for rec in stored]
+            for entry in entries:
+                self._journaled(entry)
             self._notify_relations(added, removed, author)
             self._notify("update", result, None, author)
             return result
@@ -866,7 +915,7 @@ class WorldModel:
                 where = f"update_properties {e.printState()}"
                 rec = self._rec(e.id, f"{where}: ")
                 self._parse(e, "update")
-                label = e.label if isinstance(e.label, str) else str(e.label)
+                label = self._label(e, where)
                 props = self._make_props(e, where)
                 if keys is not None:
                     merged = {k: p for k, p in rec.props.items() if k not in keys}
@@ -874,14 +923,17 @@ class WorldModel:
                     props = merged
                     label = rec.label
                 prepared.append(_Record(rec.id, rec.type, label, props))
-            stored = []
+            entries = [{"op": "props", "id": new.id, "label": new.label, "p": self._props_json(new.props)}
+                       for new in prepared]
+            for entry in entries:
+                self._journal(entry)
             for new in prepared:
                 old = self._records[new.id]
                 new.triples = self._make_triples(new.id, new.type, new.label, new.props)
                 self._replace(old, new)
-                stored.append(new)
-                self._record({"op": "props", "id": new.id, "label": new.label, "p": self._props_json(new.props)})
-            result = [self._element(rec) for rec in stored]
+            result = [self._element(rec) for rec in prepared]
+            for entry in entries:
+                self._journaled(entry)
             self._notify("update", result, None, author)
             return result
 
@@ -900,17 +952,22 @@ class WorldModel:
             return self._remove(list(recs.values()), author, action, None)
 
     def _remove(self, recs, author, action, announced):
+        if not self._label_ids and any(rec.id == SCENE_ROOT for rec in recs):
+            raise WorldModelError(f"{action}: the scene root {SCENE_ROOT} cannot be removed (reset or load the scene "
+                                  "instead)")
         elements = [self._element(rec) for rec in recs]
         for e in elements:
             self._parse(e, "remove")
+        entry = {"op": "remove", "ids": [rec.id for rec in recs]}
+        self._journal(entry)
         removed = []
         for rec in recs:
             for r in self._relations_of(rec.id):
                 if self._unlink(*r, mirror=r[0] != rec.id):
                     removed.append(r)
             self._index_remove(rec)
-            self._release_number(rec.id)
-        self._record({"op": "remove", "ids": [rec.id for rec in recs]})
+            self._ids.release(rec.id)
+        self._journaled(entry)
         self._notify_relations((), removed, author)
         self._notify(action, announced if announced is not None else elements, None, author)
         return elements
@@ -935,20 +992,29 @@ class WorldModel:
             return self._remove(recs, author, "remove_recursive", requested)
 
     def set_relation(self, src: str, pred: str, dst: str, value: bool = True, author: str = "") -> bool:
-        """Add (value True) or remove a relation between two elements. Returns whether the scene changed.
-        Raises WorldModelError: unknown element or predicate."""
+        """Add (value True) or remove a relation between two elements. Returns whether the context changed.
+        Raises WorldModelError: unknown element or predicate, or a spatial relation that would make a cycle."""
         with self.lock:
             where = f"set_relation {src}-{pred}-{dst}"
             p = self._check_predicate(pred, where)
             s = self._rec(src, f"{where}: ").id
             d = self._canon(dst, f"{where}: object")
             if d not in self._records and not self._is_ontology_individual(d):
-                raise WorldModelError(f"{where}: unknown element id {dst!r} (not in the {self.context_id})")
-            changed = self._link(s, p, d) if value else self._unlink(s, p, d)
-            if changed:
-                self._record({"op": "rel", "r": [s, p, d], "v": bool(value)})
-                self._notify("add" if value else "remove", [], {"src": s, "type": p, "dst": d}, author)
-            return changed
+                raise WorldModelError(f"{where}: unknown element id {dst!r} (not in the context {self.context_id!r})")
+            exists = d in self._out.get(s, {}).get(p, ())
+            if exists == bool(value):
+                return False
+            if value:
+                self._check_acyclic([(s, p, d)], where)
+            entry = {"op": "rel", "r": [s, p, d], "v": bool(value)}
+            self._journal(entry)
+            if value:
+                self._link(s, p, d)
+            else:
+                self._unlink(s, p, d)
+            self._journaled(entry)
+            self._notify("add" if value else "remove", [], {"src": s, "type": p, "dst": d}, author)
+            return True
 
     # --- reset, load, save ---------------------------------------------------------------------------------------
 
@@ -961,14 +1027,15 @@ class WorldModel:
         self._in.clear()
         self._by_pred.clear()
         self._ids.clear()
-        self._number_users.clear()
+        self._names.clear()
+        self._uris.clear()
         for rec in records:  # per subject: three times faster than one pattern over the context in rdflib
             self._store.remove((self._uri(rec.id), None, None), self._ctx)
         self._store.remove((None, None, None), self._ctx)
 
     def reset(self, scene_template: str | None = "skiros:blank_scene", author: str = ""):
         """Empty the context; the scene gets its root ``skiros:Scene-0`` from the template individual (else a
-        bare ``Element("skiros:Scene")``). ``scene_template=None``: no root."""
+        bare ``Element("skiros:Scene")``). ``scene_template=None`` or a context with label ids: no root."""
         with self.lock:
             root = None
             if scene_template is not None and not self._label_ids:
@@ -982,52 +1049,26 @@ class WorldModel:
                 self._parse(root, "add")
                 props = self._make_props(root, "reset")
                 rec = _Record(SCENE_ROOT, self._check_type(root.type, "reset"), root.label, props)
+            entry = {"op": "reset", "template": scene_template}
+            self._journal(entry)
             self._clear()
             if root is not None:
                 rec.triples = self._make_triples(rec.id, rec.type, rec.label, rec.props)
                 self._index_add(rec)
-                self._use_number(rec.id)
+                self._ids.use(rec.id)
                 template = self._safe_canon(scene_template)
                 if template and self._is_ontology_individual(template):
                     self._link(rec.id, self._canon(_HAS_TEMPLATE), template)
-            self._record({"op": "reset", "template": scene_template})
+            self._journaled(entry)
             self._notify("reset", [], None, author)
 
-    def _value(self, lit: Literal):
-        dt = lit.datatype
-        text = str(lit)
-        if dt is None or dt == XSD.string:
-            return text
-        if dt == XSD.boolean:
-            return text.strip().lower() in ("true", "1")
-        if dt in _INT_TYPES:
-            try:
-                return int(text)
-            except ValueError:
-                return text
-        if dt in _FLOAT_TYPES:
-            try:
-                return float(text)
-            except ValueError:
-                return text
-        if dt == RDF.JSON:
-            try:
-                return json.loads(text)
-            except ValueError:
-                return text
-        return text
-
     def read_file(self, path) -> Graph:
-        """Parse a Turtle file. Raises WorldModelError naming the file and line of a syntax error."""
-        path = os.fspath(path)
-        if not os.path.isfile(path):
-            raise WorldModelError(f"{path}: no such file")
-        graph = Graph(bind_namespaces="none")
+        """Parse a Turtle file (no lock needed). Raises WorldModelError naming the file and line of a syntax
+        error."""
         try:
-            graph.parse(path, format="turtle")
-        except Exception as e:  # rdflib's parsers raise many unrelated types
-            raise WorldModelError(f"{path}: Turtle syntax error at {_parse_error_text(e)}") from None
-        return graph
+            return parse_turtle(path)
+        except TurtleError as e:
+            raise WorldModelError(str(e)) from None
 
     def _records_from_graph(self, graph, where) -> tuple[list, list]:
         """Records and relations of the NamedIndividuals of a parsed file (validated, not stored)."""
@@ -1047,7 +1088,7 @@ class WorldModel:
                     label = str(o)
                 elif isinstance(o, Literal):
                     key = self._canon(light(p), f"{where}: {eid}: property")
-                    value = self._value(o)
+                    value = value_of(o)
                     dtype = list if isinstance(value, list) else type(value)
                     prop = props.get(key)
                     if prop is None:
@@ -1070,6 +1111,13 @@ class WorldModel:
             if not known:
                 raise WorldModelError(f"{where}: individual {eid}: unknown type {sorted(types)[0]!r} (not a class of "
                                       "the ontology)")
+            for key, prop in props.items():
+                try:
+                    prop._values = checked_values(prop.values, prop.dataType())
+                except (TypeError, ValueError) as e:
+                    raise WorldModelError(f"{where}: {eid}: property {key}: {e}") from None
+                if key in POSE_KEYS and any(not math.isfinite(v) for v in prop.values if isinstance(v, float)):
+                    raise WorldModelError(f"{where}: {eid}: property {key}: a pose must be finite")
             records.append(_Record(eid, known[0], label if label is not None else "", props))
         ids = set(subjects.values())
         for s, p, d in relations:
@@ -1078,54 +1126,71 @@ class WorldModel:
                                       "the file nor of the ontology)")
         return records, relations
 
-    def load(self, path, author: str = "", empty_properties: dict | None = None, graph: Graph | None = None):
-        """Replace the scene with the individuals of a Turtle file (no root is added). A syntax error, an
-        unknown type or predicate raises WorldModelError naming the file (and line) and leaves the scene unchanged.
+    def _check_file_acyclic(self, relations, where):
+        spatial = self._spatial_preds()
+        children: dict = {}
+        for s, p, d in relations:
+            if p in spatial:
+                if s == d:
+                    raise WorldModelError(f"{where}: {s} is spatially related to itself")
+                children.setdefault(s, set()).add(d)
+        state: dict = {}  # 1 visiting, 2 done
+        for start in children:
+            if state.get(start):
+                continue
+            stack = [(start, iter(children.get(start, ())))]
+            state[start] = 1
+            while stack:
+                node, it = stack[-1]
+                nxt = next(it, None)
+                if nxt is None:
+                    state[node] = 2
+                    stack.pop()
+                elif state.get(nxt) == 1:
+                    raise WorldModelError(f"{where}: the spatial relations of {nxt} form a cycle")
+                elif not state.get(nxt):
+                    state[nxt] = 1
+                    stack.append((nxt, iter(children.get(nxt, ()))))
+
+    def load(self, path=None, author: str = "", empty_properties: dict | None = None, graph: Graph | None = None,
+             where: str | None = None):
+        """Replace the context with the individuals of a Turtle file (no root is added). A syntax error, an
+        unknown type or predicate, a spatial cycle, or (in the scene) a file without ``skiros:Scene-0`` raises
+        WorldModelError naming the file (and line) and leaves the context unchanged.
+
         ``empty_properties`` ({id: {key: type name}}) restores properties without values (journal snapshots);
-        ``graph``: the file already parsed with :meth:`read_file` (which needs no lock). Returns the element count."""
+        ``graph``: the file already parsed with :meth:`read_file` (which needs no lock); ``where``: the name used
+        in errors (default the path). Returns the element count."""
+        where = where or os.fspath(path)
         if graph is None:
             graph = self.read_file(path)
         # the records are made from the parsed file without holding the lock for long (each ontology check
         # takes it); only the swap below holds it
-        records, relations = self._records_from_graph(graph, os.fspath(path))
+        records, relations = self._records_from_graph(graph, where)
+        self._check_file_acyclic(relations, where)
         by_id = {rec.id: rec for rec in records}
+        if not self._label_ids and SCENE_ROOT not in by_id:
+            raise WorldModelError(f"{where}: not a scene: it has no {SCENE_ROOT} (the root every scene hangs from); "
+                                  "nothing was loaded")
         for eid, props in (empty_properties or {}).items():
             rec = by_id.get(eid)
             if rec is not None:
                 for key, tname in props.items():
-                    rec.props.setdefault(key, Property(key, _TYPE_BY_NAME.get(tname, str)))
-        for rec in records:
-            rec.triples = self._make_triples(rec.id, rec.type, rec.label, rec.props)
+                    rec.props.setdefault(key, Property(key, TYPE_BY_NAME.get(tname, str)))
         with self.lock:
+            for rec in records:
+                rec.triples = self._make_triples(rec.id, rec.type, rec.label, rec.props)
+            entry = {"op": "load", "path": os.path.abspath(os.fspath(path)) if path is not None else where}
+            self._journal(entry)
             self._clear()
             for rec in records:
                 self._index_add(rec)
-                self._use_number(rec.id)
+                self._ids.use(rec.id)
             for r in relations:
                 self._link(*r)
-            self._record({"op": "load", "path": os.path.abspath(os.fspath(path))})
+            self._journaled(entry)
             self._notify("reset", [], None, author)
             return len(records)
-
-    def _term_text(self, canon, prefixes) -> str:
-        prefix, sep, local = canon.partition(":")
-        if sep and prefix in prefixes and _SAFE_LOCAL.fullmatch(local):
-            prefixes[prefix] = True
-            return canon
-        return f"<{self._uri(canon)}>"
-
-    def _literal_text(self, value, dtype, prefixes) -> str:
-        prefixes["xsd"] = True
-        if dtype is str:
-            return json.dumps(value, ensure_ascii=False) + "^^xsd:string"
-        if dtype is float:
-            return f'"{_float_lexical(value)}"^^xsd:double'
-        if dtype is bool:
-            return '"true"^^xsd:boolean' if value else '"false"^^xsd:boolean'
-        if dtype is int:
-            return f'"{int(value)}"^^xsd:integer'
-        prefixes["rdf"] = True
-        return json.dumps(json.dumps(value), ensure_ascii=False) + "^^rdf:JSON"
 
     def capture(self):
         """A consistent copy of the context to write out without holding the lock (cheap: stored records are
@@ -1139,45 +1204,11 @@ class WorldModel:
         """The context (or a :meth:`capture` of it) as Turtle text (one block per individual, with its
         outgoing relations). Only :meth:`capture` holds the lock."""
         records, out, namespaces = state if state is not None else self.capture()
-        prefixes = dict.fromkeys(namespaces, False)
-        prefixes["owl"] = prefixes["rdfs"] = True
-        blocks = []
-        for rec in records:
-            lines = [f"{self._term_text(rec.id, prefixes)} a owl:NamedIndividual, "
-                     f"{self._term_text(rec.type, prefixes)}",
-                     f"    rdfs:label {json.dumps(rec.label, ensure_ascii=False)}"]
-            for key, prop in rec.props.items():
-                if prop.values:
-                    dtype = prop.dataType()
-                    texts = dict.fromkeys(self._literal_text(v, dtype, prefixes) for v in prop.values)
-                    lines.append(f"    {self._term_text(key, prefixes)} " + ", ".join(texts))
-            for pred, dsts in out.get(rec.id, {}).items():
-                lines.append(f"    {self._term_text(pred, prefixes)} "
-                             + ", ".join(self._term_text(d, prefixes) for d in dsts))
-            blocks.append(" ;\n".join(lines) + " .\n")
-        head = [f"# {line}" for line in header.splitlines()] if header else []
-        head += [f"@prefix {p}: <{namespaces[p]}> ." for p in sorted(prefixes) if prefixes[p] and p in namespaces]
-        return "\n".join(head) + "\n\n" + "\n".join(blocks)
+        return to_turtle(records, out, namespaces, lambda canon: str(self._uri(canon)), header)
 
     def save(self, path, header: str = "", fsync: bool = True):
         """Write the context to a Turtle file (atomically: a temporary file renamed over it; folders created)."""
-        path = os.fspath(path)
-        text = self.to_turtle(header)
-        folder = os.path.dirname(os.path.abspath(path))
-        os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".turtle", dir=folder)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-                f.flush()
-                if fsync:
-                    os.fsync(f.fileno())
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        write_atomically(path, self.to_turtle(header), fsync)
 
     def empty_properties(self, state=None) -> dict:
         """{id: {key: type name}} of the properties without values (Turtle has no triple for them), of the
@@ -1185,24 +1216,31 @@ class WorldModel:
         records = state[0] if state is not None else self.capture()[0]
         result = {}
         for rec in records:
-            empty = {k: _STORABLE[p.dataType()] for k, p in rec.props.items() if not p.values}
+            empty = {k: STORABLE[p.dataType()] for k, p in rec.props.items() if not p.values}
             if empty:
                 result[rec.id] = empty
         return result
 
     # --- journal replay ------------------------------------------------------------------------------------------
 
-    def apply_record(self, entry: dict):
-        """Re-apply a change record (as given to ``recorder``) without reasoners, listeners or recording."""
+    def apply_record(self, entry: dict) -> list[str]:
+        """Re-apply a change record (as given to the recorder) without reasoners, listeners or recording.
+
+        Returns what of it could not be applied (relations to elements that do not exist: their other end was
+        lost). Raises WorldModelError: a record that cannot be applied at all."""
         with self.lock:
             saved = self.recorder, self._listeners, self._reasoners
             self.recorder, self._listeners, self._reasoners = None, [], []
             try:
-                self._apply(entry)
+                return self._apply(entry)
             finally:
                 self.recorder, self._listeners, self._reasoners = saved
 
-    def _apply(self, entry):
+    def _exists(self, eid):
+        return eid in self._records or self._is_ontology_individual(eid)
+
+    def _apply(self, entry) -> list[str]:
+        lost = []
         op = entry.get("op")
         if op in ("add", "update"):
             data = entry["e"]
@@ -1216,7 +1254,7 @@ class WorldModel:
             old = self._records.get(eid)
             if old is None:
                 self._index_add(rec)
-                self._use_number(eid)
+                self._ids.use(eid)
             else:
                 self._replace(old, rec)
             wanted = dict.fromkeys(rels)
@@ -1225,9 +1263,10 @@ class WorldModel:
                     if r not in wanted:
                         self._unlink(*r)
             for s, p, d in wanted:
-                if (s in self._records or self._is_ontology_individual(s)) and \
-                        (d in self._records or self._is_ontology_individual(d)):
+                if self._exists(s) and self._exists(d):
                     self._link(s, p, d)
+                else:
+                    lost.append(f"relation {s} {p} {d}: {d if self._exists(s) else s} is unknown")
         elif op == "props":
             old = self._rec(entry["id"])
             rec = _Record(old.id, old.type, entry.get("label", old.label), self._props_from_json(entry.get("p", {})))
@@ -1240,13 +1279,15 @@ class WorldModel:
                     for r in self._relations_of(rec.id):
                         self._unlink(*r, mirror=r[0] != rec.id)
                     self._index_remove(rec)
-                    self._release_number(rec.id)
+                    self._ids.release(rec.id)
         elif op == "rel":
             s, p, d = entry["r"]
             s, p, d = self._canon(s), self._check_predicate(p, "replay"), self._canon(d)
             if entry.get("v", True):
-                if s in self._records and (d in self._records or self._is_ontology_individual(d)):
+                if s in self._records and self._exists(d):
                     self._link(s, p, d)
+                else:
+                    lost.append(f"relation {s} {p} {d}: {d if s in self._records else s} is unknown")
             else:
                 self._unlink(s, p, d)
         elif op == "reset":
@@ -1255,3 +1296,4 @@ class WorldModel:
             self.load(entry["path"])
         else:
             raise WorldModelError(f"unknown journal record {entry!r}")
+        return lost

@@ -9,8 +9,10 @@ transport; code that only needs those (conditions, reasoners) can be given any i
 This module imports no rospy.
 """
 
+from .errors import WorldModelError
 
-class WmException(Exception):
+
+class WmException(WorldModelError):
     """A world model request that failed.
 
     Args:

@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import gc
 import os
-import tempfile
+import re
 import threading
 import time
 import uuid
+import xmlrpc.client
 
+import rosgraph
 import rospkg
 import rospy
 from std_srvs.srv import SetBool, SetBoolResponse
@@ -30,8 +32,10 @@ from skiros2_common.core import world_element
 from skiros2_common.core.discrete_reasoner import DiscreteReasoner
 from skiros2_common.ros.utils import DeserializationError, msg2element, serializePropertyMap
 from skiros2_common.tools.plugin_loader import PluginLoader
+from skiros2_world_model.core.advisory_lock import AdvisoryLock
 from skiros2_world_model.core.journal import Journal, JournalError, journal_key, ontology_record
-from skiros2_world_model.core.ontology import Ontology, OntologyError
+from skiros2_world_model.core.ontology import Ontology, OntologyError, QueryBudget
+from skiros2_world_model.core.turtle_io import write_atomically
 from skiros2_world_model.core.world_model import WorldModel, WorldModelError
 
 __all__ = ["WorldModelServer", "main"]
@@ -43,8 +47,26 @@ class ShuttingDown(WorldModelError):
     """A change requested after the server began to shut down."""
 
 
-_BAD_INPUT = (WorldModelError, OntologyError, DeserializationError, JournalError, ValueError, KeyError, TypeError)
+class _RefusingJournal:
+    """The recorder of a server whose journal is unusable: every change is refused (it would not survive)."""
+
+    def __init__(self, reason):
+        self.reason = reason
+
+    def write(self, context_id, entry):
+        raise JournalError(f"{self.reason}; changes are refused because they would not survive a restart (fix "
+                           "the folder, or start the server with _journal:=false)")
+
+    def applied(self, context_id, entry):
+        pass
+
+
+_BAD_INPUT = (WorldModelError, DeserializationError, ValueError, KeyError, TypeError)
 _SCENE = "scene"
+_CONTEXT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_.\-]{0,63}")
+_MAX_CONTEXTS = 64
+_INDIVIDUAL_SUFFIXES = (".turtle",)  # individuals files; .owl/.ttl/.rdf are ontologies
+_ONTOLOGY_SUFFIXES = (".owl", ".ttl", ".rdf")
 _FREEZE_EVERY = 1000  # changes between two gc.freeze() calls
 
 
@@ -114,17 +136,24 @@ class WorldModelServer:
         self.journal_fsync = bool(rospy.get_param("~journal_fsync", False))
         self.journal_compact_every = int(rospy.get_param("~journal_compact_every", 1000))
         self.ontology = Ontology(default_prefix="skiros")
+        self.ontology.budget = QueryBudget(float(rospy.get_param("~query_timeout", 2.0)),
+                                           int(rospy.get_param("~query_max_rows", 10_000)))
         self.lock = self.ontology.lock
         self.wm = WorldModel(self.ontology, _SCENE)
         self.contexts: dict[str, WorldModel] = {}
+        """The contexts of individuals other than the scene (memory contexts), created on first use."""
         self.journal: Journal | None = None
+        self._recorder = None  # the journal, or a _RefusingJournal when it is unusable; None without journal
+        self._file_contexts: set[str] = set()  # ontology contexts loaded from files (their statements are fixed)
         self._msgs: dict = {}  # scene element id -> WmElement message (kept current by the change listener)
         self._relation_msgs: dict = {}  # (src, pred, dst) -> Relation message (immutable values)
         self._changes = 0
         self._loading = 0
         self._load_lock = threading.Lock()
         self._snapshot_id = ""
-        self._mutex = threading.Lock()
+        self._mutex = AdvisoryLock(float(rospy.get_param("~lock_lease", 30.0)),
+                                   float(rospy.get_param("~lock_wait", 5.0)), self._node_alive)
+        self._alive_seen: dict = {}  # node name -> (time checked, alive)
         self._monitor = None
         self._services = []
         self._stopped = False
@@ -134,21 +163,20 @@ class WorldModelServer:
     def start(self):
         """Load the ontologies, the scene (or resume it from the journal) and the reasoners, then advertise."""
         onto = self.ontology
-        files = ontology_files(self.base_dir, self.workspace_dir)
-        for path in files:
-            onto.load_file(path)
+        files = []
+        for path in ontology_files(self.base_dir, self.workspace_dir):
+            try:
+                self._file_contexts.add(onto.load_file(path))
+                files.append(path)
+            except OntologyError as e:  # the server always starts: a broken file is left out, loudly
+                log.error(_TAG, f"Ontology file skipped: {e}")
         onto.refresh_hierarchy()
         onto.warm_up()
         resumed = self._setup_scene()
         for entry in self.load_contexts:
-            self._load_context_entry(entry)
+            self._load_context_entry(entry, resumed)
         self._load_reasoners()
-        if self.journal is not None:
-            try:
-                self.journal.attach(self.wm)
-            except (JournalError, OSError) as e:
-                log.error(_TAG, f"{e}: running WITHOUT a journal (changes do not survive a crash)")
-                self.wm.recorder = self.journal = None
+        self._attach_journal()
         self.wm.add_listener(self._on_change)
         self._monitor = rospy.Publisher("~monitor", msgs.WmMonitor, queue_size=20, latch=True)
         self._publish("reset", [], None, "wm")
@@ -170,14 +198,21 @@ class WorldModelServer:
             run_id = ""
         return journal_key(rospy.get_name(), str(run_id), self.persistent)
 
+    def _stores(self) -> dict:
+        return {_SCENE: self.wm, **self.contexts}
+
     def _setup_scene(self) -> bool:
+        """Resume the scene and the contexts from the journal, or start from ``~init_scene``. Never raises for
+        what is in the journal's files: what cannot be restored is reported and kept aside."""
         resumed = False
         if self.use_journal:
             try:
                 self.journal = Journal(self.journal_dir, self._journal_key(), fsync=self.journal_fsync,
                                        compact_every=self.journal_compact_every)
             except JournalError as e:
-                log.error(_TAG, f"{e}: running WITHOUT a journal (changes do not survive a crash)")
+                self._recorder = _RefusingJournal(str(e))
+                log.error(_TAG, f"{e}: the world model starts, but refuses every change (it would be lost at the "
+                                "next restart). Fix the folder (~journal_dir) or set ~journal:=false.")
         if self.journal is not None:
             try:
                 self.journal.cleanup_others()
@@ -185,13 +220,19 @@ class WorldModelServer:
                 log.warn(_TAG, f"cannot clean up old journals in {self.journal_dir}: {e}")
             if self.journal.has_state() and (self.persistent or not self.journal.is_closed()):
                 try:
-                    n = self.journal.resume(self.wm, self.ontology)
-                    self.wm.ontology_changed()
+                    report = self.journal.resume(self._stores(), self.ontology, self._new_context)
                     resumed = True
-                    log.info(_TAG, f"Resumed the scene from {self.journal.snapshot_path} and {n} journal records"
-                                   f"{f' ({self.journal.replay_errors} skipped)' if self.journal.replay_errors else ''}")
-                except (WorldModelError, OntologyError, JournalError, OSError) as e:
-                    log.error(_TAG, f"Cannot resume from the journal in {self.journal_dir}: {e}; starting afresh")
+                    if report.ok:
+                        log.info(_TAG, f"Resumed the world model: {report.summary()}")
+                    else:
+                        log.error(_TAG, f"Resumed the world model WITH LOSSES: {report.summary()}")
+                except Exception as e:  # noqa: BLE001 - the server always starts; the files are kept aside
+                    kept = self.journal.keep_aside(f"resume failed: {type(e).__name__}: {e}")
+                    log.error(_TAG, f"Cannot resume from the journal in {self.journal_dir}: {type(e).__name__}: {e}; "
+                                    f"starting afresh (the files are kept in {kept})")
+                    self.contexts.clear()
+                for wm in self._stores().values():
+                    wm.ontology_changed()
             else:
                 self.journal.discard()
         if not resumed:
@@ -206,20 +247,37 @@ class WorldModelServer:
                     self.wm.reset("skiros:blank_scene")
         return resumed
 
-    def _load_context_entry(self, entry):
+    def _load_context_entry(self, entry, resumed):
         parts = entry.split()
         if len(parts) != 2:
             log.error(_TAG, f"~load_contexts entry {entry!r} is not '<context_id> <filename>'; skipped")
             return
         ctx, filename = parts
+        if resumed and ctx in self.contexts:
+            log.info(_TAG, f"Context {ctx} resumed from the journal ({len(self.contexts[ctx])} individuals); "
+                           f"{filename} not loaded again")
+            return
         try:
             path = self._workspace_path(filename, must_exist=True)
-            wm = self.contexts.get(ctx) or WorldModel(self.ontology, ctx, label_ids=True)
-            n = wm.load(path)
-            self.contexts[ctx] = wm
+            n = self._context(ctx, create=True).load(path)
             log.info(_TAG, f"Loaded context {ctx} from {path} ({n} individuals)")
         except (WorldModelError, ValueError) as e:
             log.error(_TAG, f"Cannot load context {ctx}: {e}")
+
+    def _attach_journal(self):
+        """Record every change of every context from now on (or refuse changes when the journal is unusable)."""
+        if self.journal is not None:
+            try:
+                self.journal.attach(self._stores())
+                self._recorder = self.journal
+            except (JournalError, OSError) as e:
+                self._recorder = _RefusingJournal(f"the journal cannot be written: {e}")
+                log.error(_TAG, f"{e}: the world model refuses every change (it would be lost at the next restart); "
+                                "fix ~journal_dir or set ~journal:=false")
+                self.journal = None
+        if isinstance(self._recorder, _RefusingJournal):
+            for wm in self._stores().values():
+                wm.recorder = self._recorder
 
     def _load_reasoners(self):
         loader = PluginLoader()
@@ -311,6 +369,8 @@ class WorldModelServer:
         if relation is not None:
             cache.pop(relation["src"], None)
             cache.pop(relation["dst"], None)
+            if action == "remove":  # what is removed is released (the cache holds current relations only)
+                self._relation_msgs.pop((relation["src"], relation["type"], relation["dst"]), None)
             self._publish(action, [], self._relation_msg(relation["src"], relation["type"], relation["dst"]), author)
             return
         if action == "reset":
@@ -337,13 +397,43 @@ class WorldModelServer:
 
     # --- helpers ---------------------------------------------------------------------------------------------------
 
-    def _context(self, ctx) -> WorldModel:
+    def _new_context(self, ctx) -> WorldModel:
+        """A new context of individuals (ids from labels, as the original's non-scene contexts)."""
+        wm = WorldModel(self.ontology, ctx, label_ids=True)
+        self.contexts[ctx] = wm
+        return wm
+
+    def _context(self, ctx, create=False) -> WorldModel | None:
+        """The store of a context: "" and "scene" are the scene; another context is created on the first change
+        (``create``), else None. Raises WorldModelError: a name that cannot be a context."""
         if ctx in ("", _SCENE):
             return self.wm
         wm = self.contexts.get(ctx)
-        if wm is None:
-            raise WorldModelError(f"unknown context {ctx!r} (known: {[_SCENE, *sorted(self.contexts)]})")
+        if wm is not None or not create:
+            return wm
+        if not isinstance(ctx, str) or not _CONTEXT_NAME.fullmatch(ctx):
+            raise WorldModelError(f"{ctx!r} cannot be a context name (letters, digits, '_', '-', '.', starting with a "
+                                  "letter, at most 64 characters)")
+        if ctx in self.ontology.contexts():
+            raise WorldModelError(f"context {ctx!r} holds ontology statements (a file or ontology/modify); "
+                                  "individuals go into a context of their own")
+        if len(self.contexts) >= _MAX_CONTEXTS:
+            raise WorldModelError(f"there are already {_MAX_CONTEXTS} contexts ({sorted(self.contexts)}): "
+                                  f"no new context {ctx!r}")
+        wm = self._new_context(ctx)
+        if self._recorder is self.journal and self.journal is not None:
+            self.journal.attach_context(wm)
+        elif self._recorder is not None:
+            wm.recorder = self._recorder
+        log.info(_TAG, f"New context {ctx!r} (created by its first change)")
         return wm
+
+    def _holder(self, eid) -> WorldModel:
+        """The store holding ``eid``: the scene first, then the other contexts (context "")."""
+        for wm in self._stores().values():
+            if wm.has_element(eid):
+                return wm
+        return self.wm
 
     def _msgs_of(self, wm, ids):
         if wm is self.wm:
@@ -371,7 +461,7 @@ class WorldModelServer:
         (log.debug if isinstance(error, ShuttingDown) else log.warn)(_TAG, text)
 
     def _fail(self, service, error):
-        text = f"{service}: {error}"
+        text = f"{service}: {error}".encode("utf-8", "backslashreplace").decode("utf-8")
         self._log_refusal(text, error)
         return rospy.ServiceException(text)
 
@@ -394,16 +484,24 @@ class WorldModelServer:
             with self.lock:
                 wm = self._context(req.context)
                 action = req.action
+                if wm is None and action != srvs.WmGetRequest.GET_TEMPLATE:
+                    if action == srvs.WmGetRequest.RESOLVE:  # a context that does not exist yet holds nothing
+                        return srvs.WmGetResponse(snapshot_id=self._snapshot_id, elements=[])
+                    raise WorldModelError(f"no element {req.element.id!r} in context {req.context!r} (the context "
+                                          f"is empty; contexts: {[_SCENE, *sorted(self.contexts)]})")
+                if req.context == "" and action in (srvs.WmGetRequest.GET, srvs.WmGetRequest.GET_RECURSIVE):
+                    wm = self._holder(req.element.id)
                 if action == srvs.WmGetRequest.GET:
-                    elements = self._msgs_of(wm, [wm.canonical(req.element.id)]) if wm is self.wm else \
-                        [self._element_msg(wm.get_element(req.element.id))]
+                    elements = self._msgs_of(wm, [wm.canonical(req.element.id)])
                 elif action == srvs.WmGetRequest.GET_TEMPLATE:
-                    elements = [self._element_msg(wm.get_template_element(req.element.label))]
+                    elements = [self._element_msg(self.wm.get_template_element(req.element.label))]
                 elif action == srvs.WmGetRequest.GET_RECURSIVE:
                     ids = wm.get_recursive_ids(req.element.id, req.relation_filter, req.type_filter)
                     elements = self._msgs_of(wm, ids)
                 elif action == srvs.WmGetRequest.RESOLVE:
-                    elements = self._msgs_of(wm, wm.resolve_ids(msg2element(req.element)))
+                    template = msg2element(req.element)
+                    stores = self._stores().values() if req.context == "" else [wm]
+                    elements = [m for store in stores for m in self._msgs_of(store, store.resolve_ids(template))]
                 else:
                     raise WorldModelError(f"unknown action {action!r} (get, get_template, resolve, get_recursive)")
                 return srvs.WmGetResponse(snapshot_id=self._snapshot_id, elements=elements)
@@ -415,8 +513,11 @@ class WorldModelServer:
             self._refuse_when_stopping()
             elements = [msg2element(m) for m in req.elements]
             with self.lock:
-                wm = self._context(req.context)
                 action, author = req.action, req.author
+                wm = self._context(req.context, create=action == srvs.WmModifyRequest.ADD)
+                if wm is None:
+                    raise WorldModelError(f"context {req.context!r} holds no elements (a context is created by "
+                                          "its first add)")
                 if action == srvs.WmModifyRequest.ADD:
                     result = self._result_msgs(wm, wm.add_elements(elements, author))
                 elif action == srvs.WmModifyRequest.UPDATE:
@@ -476,45 +577,59 @@ class WorldModelServer:
             self._log_refusal(f"load_and_save {req.action} {req.filename!r} (context {req.context!r}) refused: {e}", e)
             return srvs.WoLoadAndSaveResponse(ok=False)
 
+    def _is_ontology_load(self, ctx, path) -> bool:
+        """Whether a load into ``ctx`` goes to the ontology: an ontology context, or a new context given an
+        ontology file (``.owl``, ``.ttl``, ``.rdf``); everything else holds individuals."""
+        if ctx == _SCENE or ctx in self.contexts:
+            return False
+        with self.lock:
+            if ctx in self.ontology.contexts():
+                return True
+        return os.path.splitext(path)[1].lower() in _ONTOLOGY_SUFFIXES
+
     def _load(self, ctx, path):
-        if ctx == _SCENE:
-            with self._load_lock:
-                self._loading += 1
-                try:
-                    graph = self.wm.read_file(path)  # the slow parse holds no lock; syntax errors raise here
+        if self._is_ontology_load(ctx, path):
+            self.ontology.load_file(path, ctx)  # parses without the lock; only adding the triples holds it
+            with self.lock:
+                for wm in self._stores().values():
+                    wm.ontology_changed()
+                if self.journal is not None:
+                    self.journal.record_ontology({"op": "onto_load", "ctx": ctx, "path": path})
+            return
+        with self._load_lock:
+            self._loading += 1
+            try:
+                graph = self.wm.read_file(path)  # the slow parse holds no lock; syntax errors raise here
+                with self.lock:
+                    wm = self._context(ctx, create=True)
+                if wm is self.wm:
                     self.wm.stop_reasoners()
                     try:
                         self.wm.load(path, author="load_and_save", graph=graph)
                     finally:
                         self.wm.start_reasoners()
-                    del graph
-                finally:
-                    self._loading -= 1
-                gc.collect()
-                gc.freeze()
-        elif ctx in self.contexts:
-            self.contexts[ctx].load(path)
-        else:
-            with self.lock:
-                self.ontology.load_file(path, ctx)
-                self.wm.ontology_changed()
-                if self.journal is not None:
-                    self.journal.record_ontology({"op": "onto_load", "ctx": ctx, "path": path})
+                else:
+                    wm.load(path, author="load_and_save", graph=graph)
+                del graph
+            finally:
+                self._loading -= 1
+            gc.collect()
+            gc.freeze()
 
     def _save(self, ctx, path):
-        if ctx == _SCENE or ctx in self.contexts:
-            self._context(ctx).save(path)
+        wm = self._context(ctx)
+        if wm is not None:
+            if os.path.splitext(path)[1].lower() in _ONTOLOGY_SUFFIXES:
+                raise ValueError(f"{os.path.basename(path)!r}: individuals are saved as *.turtle (a file named "
+                                 f"{os.path.splitext(path)[1]} in the workspace is loaded as an ontology at every start)")
+            wm.save(path)
             return
         with self.lock:
             if ctx not in self.ontology.contexts():
-                raise ValueError(f"unknown context {ctx!r}")
+                raise ValueError(f"unknown context {ctx!r} (contexts: {[_SCENE, *sorted(self.contexts)]} and the "
+                                 f"ontology's {self.ontology.contexts()})")
             text = self.ontology.context(ctx).serialize(format="turtle")
-        folder = os.path.dirname(path)
-        os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
+        write_atomically(path, text)
 
     def _srv_ontology_query(self, req):
         try:
@@ -533,29 +648,105 @@ class WorldModelServer:
                 terms = self.ontology.lightstring2uri
                 statements = [(st.value, terms(st.relation.subjectId), terms(st.relation.predicate),
                                terms(st.relation.objectId)) for st in req.statements]
-                for value, s, p, o in statements:
-                    if value:
-                        self.ontology.add_triples([(s, p, o)], ctx)
-                    else:
-                        self.ontology.remove_triples([(s, p, o)], ctx)
-                self.wm.ontology_changed()
-                for wm in self.contexts.values():
-                    wm.ontology_changed()
-                if self.journal is not None and statements:
-                    self.journal.record_ontology(ontology_record(ctx, statements))
+                applied = self._apply_ontology_statements(ctx, statements)
+                if applied and self.journal is not None:
+                    try:
+                        self.journal.record_ontology(ontology_record(ctx, applied))
+                    except JournalError:
+                        self._revert_ontology_statements(ctx, applied)
+                        raise
+                elif applied and isinstance(self._recorder, _RefusingJournal):
+                    self._revert_ontology_statements(ctx, applied)
+                    self._recorder.write(ctx, {})
             return srvs.WoModifyResponse(ok=True)
         except _BAD_INPUT as e:
             self._log_refusal(f"ontology/modify (context {req.context!r}, author {req.author!r}) refused: {e}", e)
             return srvs.WoModifyResponse(ok=False)
 
+    def _apply_ontology_statements(self, ctx, statements) -> list:
+        """Apply ``(value, s, p, o)`` statements to an ontology context ("" = the default graph for additions,
+        every ontology context for removals); returns those that changed something. Refused, with nothing
+        changed: removing what an ontology file or a context of individuals holds, and any change after which an
+        element's type, a relation's predicate or an individual a relation points to is no longer defined.
+        Call holding the lock."""
+        onto = self.ontology
+        fixed = {c: onto.context(c) for c in self._file_contexts} | {
+            wm.context_id: onto.context(wm.context_id) for wm in self._stores().values()}
+        target = onto.graph if not ctx else onto.context(ctx)
+        applied = []
+        for value, s, p, o in statements:
+            triple = (s, p, o)
+            if not value:
+                holder = next((c for c, g in fixed.items() if triple in g), None)
+                if holder is not None and (not ctx or ctx == holder):
+                    self._revert_ontology_statements(ctx, applied)
+                    what = "the ontology file context" if holder in self._file_contexts else "the context"
+                    raise WorldModelError(f"{onto.uri2lightstring(s)} {onto.uri2lightstring(p)} "
+                                          f"{onto.uri2lightstring(o)} belongs to {what} {holder!r} and cannot be "
+                                          "removed at run time (edit the file, or use wm/modify for individuals); "
+                                          "nothing was changed")
+            present = triple in target
+            if value and not present:
+                onto.add_triples([triple], ctx)
+                applied.append((value, s, p, o))
+            elif not value and present:
+                onto.remove_triples([triple], ctx)
+                applied.append((value, s, p, o))
+        if applied:
+            problems = [f"{wm.context_id}: {p}" for wm in self._stores().values() for p in wm.schema_problems()]
+            if problems:
+                self._revert_ontology_statements(ctx, applied)
+                raise WorldModelError("the change would leave the world model with undefined terms (" +
+                                      "; ".join(problems[:5]) + "): nothing was changed")
+        return applied
+
+    def _revert_ontology_statements(self, ctx, applied):
+        onto = self.ontology
+        for value, s, p, o in reversed(applied):
+            if value:
+                onto.remove_triples([(s, p, o)], ctx)
+            else:
+                onto.add_triples([(s, p, o)], ctx)
+        for wm in self._stores().values():
+            wm.ontology_changed()
+
     def _srv_lock(self, req):
-        if req.data:
-            self._mutex.acquire()
-            return SetBoolResponse(success=True, message="")
-        if not self._mutex.locked():
-            return SetBoolResponse(success=False, message="Mutex already unlocked.")
-        self._mutex.release()
-        return SetBoolResponse(success=True, message="")
+        """The advisory lock, owned by the calling node (``callerid``), with a lease (core/advisory_lock.py)."""
+        owner = getattr(req, "_connection_header", {}).get("callerid", "unknown")
+        ok, why = self._mutex.acquire(owner) if req.data else self._mutex.release(owner)
+        if not ok and req.data:
+            log.warn(_TAG, f"lock refused to {owner}: {why}")
+        return SetBoolResponse(success=ok, message=why)
+
+    def _node_alive(self, name) -> bool:
+        """Whether the ROS node ``name`` answers (checked at most once a second per node)."""
+        now = time.monotonic()
+        seen = self._alive_seen.get(name)
+        if seen is not None and now - seen[0] < 1.0:
+            return seen[1]
+        try:
+            uri = rosgraph.Master(rospy.get_name()).lookupNode(name)
+            code, _, _ = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(0.5)).getPid(rospy.get_name())
+            alive = code == 1
+        except Exception:  # noqa: BLE001 - unknown, unreachable or dead: not alive
+            alive = False
+        if len(self._alive_seen) > 1000:
+            self._alive_seen.clear()
+        self._alive_seen[name] = (now, alive)
+        return alive
+
+
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """An XML-RPC transport whose connections time out (a dead node's port may accept and never answer)."""
+
+    def __init__(self, timeout):
+        super().__init__()
+        self._timeout = timeout
+
+    def make_connection(self, host):
+        conn = super().make_connection(host)
+        conn.timeout = self._timeout
+        return conn
 
 
 def main(started_at: float | None = None):
