@@ -294,12 +294,37 @@ def peak_rss_mb(pid):
     return float("nan")
 
 
-def start_server(env, ws, journal, log_path):
+def start_server(env, ws, journal, log_path, fsync=False):
     from skiros2_common.testing import NodeProcess
 
     return NodeProcess(["rosrun", "skiros2_world_model", "world_model_server_node", "__name:=wm",
                         f"_workspace_dir:={ws}", f"_journal_dir:={journal}", "_reasoners_pkgs:=[]",
-                        "_verbose:=false"], env, log_path).start()
+                        "_verbose:=false", f"_journal_fsync:={'true' if fsync else 'false'}"], env, log_path).start()
+
+
+def journal_cost(env, ws, tmp, reps):
+    """Median and p95 (ms) of an add with the journal flushed to the OS (default) and synced to disk (fsync)."""
+    import skiros2_msgs.srv as srvs
+    from skiros2_common.ros.utils import element2msg
+
+    found = {}
+    for fsync in (False, True):
+        proc = start_server(env, ws, os.path.join(tmp, f"journal-fsync-{fsync}"), os.path.join(tmp, "fsync.log"),
+                            fsync)
+        try:
+            wm = Proxies("/wm")
+            request = srvs.WmModifyRequest(author="bench", action="add", context="scene",
+                                           elements=[element2msg(product("fsync"))])
+            times = []
+            for _ in range(reps):
+                t = time.perf_counter()
+                wm.modify(request)
+                times.append((time.perf_counter() - t) * 1000)
+            times.sort()
+            found[fsync] = (statistics.median(times), times[int(0.95 * (len(times) - 1))])
+        finally:
+            proc.stop()
+    return found
 
 
 def startup_time(env, ws, journal, tmp):
@@ -402,6 +427,8 @@ def main(argv=None):
         cache_us = cached_get_element_us(sample_id)
         rss = peak_rss_mb(server.pid)
         ready = [line for line in server.output().splitlines() if "World model ready" in line]
+        server.stop()
+        fsync_ms = journal_cost(env, ws, tmp, max(50, args.reps // 3))
     finally:
         for p in reversed(procs):
             p.stop()
@@ -436,9 +463,11 @@ def main(argv=None):
     print(f"WorldModelInterface.get_element: {cache_us['cache']:.1f} us from the monitor-coherent cache, "
           f"{cache_us['service']:.1f} us through /wm/get")
     print(f"Peak RSS of the server: {rss:.0f} MB")
+    print(f"add with the journal flushed to the OS: {fsync_ms[False][0]:.3f} ms median ({fsync_ms[False][1]:.3f} p95); "
+          f"with ~journal_fsync:=true: {fsync_ms[True][0]:.3f} ms median ({fsync_ms[True][1]:.3f} p95)")
     print(f"Load average before / after: {results['load_before'][0]:.2f} / {os.getloadavg()[0]:.2f} "
           "(other processes on the machine skew every figure; the floor is measured alongside)")
-    results.update(throughput=tput, cache_get_element_us=cache_us, save_s=save_s, load_s=load_times, startup_s=startups, peak_rss_mb=rss)
+    results.update(journal_add_ms={"flush": fsync_ms[False], "fsync": fsync_ms[True]}, throughput=tput, cache_get_element_us=cache_us, save_s=save_s, load_s=load_times, startup_s=startups, peak_rss_mb=rss)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)
