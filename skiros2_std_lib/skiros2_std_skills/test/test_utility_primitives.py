@@ -8,8 +8,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-
 from skiros2_common.core.abstract_skill import State
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.world_element import Element
@@ -155,12 +153,3 @@ def test_wm_primitives_without_world_model_fail_clearly():
     skill = make(up.wm_set_relation, None, Src=Element("sumo:Object", "x", "skiros:X-1"), Relation="r",
                  Dst=Element("sumo:Object", "y", "skiros:Y-2"))
     assert run(skill)[0] == State.Failure and "world model interface" in skill.progress_msg
-
-
-def test_quaternion_round_trip():
-    rng = np.random.default_rng(1)
-    for _ in range(50):
-        q = rng.normal(size=4)
-        q /= np.linalg.norm(q)
-        back = up._matrix_quaternion(up._quaternion_matrix(q))
-        assert np.allclose(back, q if q[3] >= 0 else -q, atol=1e-9)

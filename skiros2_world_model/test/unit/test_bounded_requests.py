@@ -88,9 +88,13 @@ def test_a_query_past_its_time_budget_is_stopped_and_the_store_is_free_again(ont
 
 @pytest.mark.parametrize("query", ["SELECT ?s ?p ?o WHERE { ?s ?p ?o }", "SELECT ?a ?d WHERE { ?a a owl:Class . ?d a owl:Class }"])
 def test_a_query_past_its_row_budget_is_refused(onto, query):
-    with pytest.raises(OntologyError, match="more than 500 rows"):
-        onto.query(query)
-    assert len(onto.query(query + " LIMIT 10")) == 10
+    saved, onto.budget = onto.budget, QueryBudget(seconds=60, rows=500)  # the time budget must not come first
+    try:
+        with pytest.raises(OntologyError, match="more than 500 rows"):
+            onto.query(query)
+        assert len(onto.query(query + " LIMIT 10")) == 10
+    finally:
+        onto.budget = saved
 
 
 @pytest.mark.parametrize("query, why", [("", "empty"), ("   \n", "empty"), (None, "empty"),

@@ -522,3 +522,19 @@ def test_plugin_loader_unknown_package(plugin_pkg):
     assert len(loader) == 0
     with pytest.raises(KeyError, match="none"):
         loader.getPluginByName("X")
+
+
+def test_records_point_at_the_caller_when_rospy_was_imported_first():
+    import subprocess
+    import sys
+
+    script = ("import rospy, logging\n"  # rospy first: loggers made afterwards are rosgraph's RospyLogger
+              "import skiros2_common.tools.logger as log\n"
+              "records = []\n"
+              "handler = logging.Handler(); handler.emit = records.append\n"
+              "log.get_logger().addHandler(handler); log.set_level('info')\n"
+              "def my_caller():\n    log.info('T', 'x')\n"
+              "my_caller(); print(records[-1].funcName)\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["my_caller"]

@@ -23,48 +23,39 @@ import threading
 import time
 
 import skiros2_common.tools.logger as log
+from skiros2_common.core import geometry as geo
 from skiros2_common.core.discrete_reasoner import DiscreteReasoner
+from skiros2_common.core.utils import with_prefix
+from skiros2_common.core.vocabulary import (
+    BASE_FRAME_ID,
+    CONTAIN,
+    FRAME_ID,
+    HAS_A,
+    LINKED_TO_FRAME_ID,
+    ORIENTATION_KEYS,
+    POSITION_KEYS,
+    PUBLISH_TF,
+    PUSH_TO_FRAME_ID,
+    SCENE_ROOT,
+    SIZE_KEYS,
+    SPATIALLY_RELATED,
+    TF_TIME_STAMP,
+    VELOCITY_KEYS,
+)
+from skiros2_std_reasoners import data_codes
 from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_std_reasoners.data_codes import DATA_CODES, set_floats, text
+from skiros2_std_reasoners.frames import FramePublisher
 
 _TAG = "AauSpatialReasoner"
-SCENE_ID = "skiros:Scene-0"
 DEFAULT_SCENE_FRAME = "map"
-SPATIALLY_RELATED = "skiros:spatiallyRelated"
-_DEFAULT_SPATIAL_PREDICATES = ("skiros:spatiallyRelated", "skiros:contain", "skiros:hasA")
+_DEFAULT_SPATIAL_PREDICATES = (SPATIALLY_RELATED, CONTAIN, HAS_A)
 
-POSITION = ("skiros:PositionX", "skiros:PositionY", "skiros:PositionZ")
-ORIENTATION = ("skiros:OrientationX", "skiros:OrientationY", "skiros:OrientationZ", "skiros:OrientationW")
-SIZE = ("skiros:SizeX", "skiros:SizeY", "skiros:SizeZ")
-VELOCITY = ("skiros:VelocityX", "skiros:VelocityY", "skiros:VelocityZ")
-BASE_FRAME = "skiros:BaseFrameId"
-FRAME = "skiros:FrameId"
-STAMP = "skiros:TfTimeStamp"
-PUBLISH = "skiros:PublishTf"
-LINKED = "skiros:LinkedToFrameId"
-PUSH = "skiros:PushToFrameId"
+OWNED_PROPERTIES = POSITION_KEYS + ORIENTATION_KEYS + SIZE_KEYS + (
+    BASE_FRAME_ID, FRAME_ID, TF_TIME_STAMP, PUBLISH_TF, LINKED_TO_FRAME_ID, PUSH_TO_FRAME_ID) + VELOCITY_KEYS
 
-DATA_CODES = (":Position", ":Orientation", ":OrientationEuler", ":Pose", ":Size",
-              ":PoseMsg", ":PoseStampedMsg", ":TransformMsg")
-OWNED_PROPERTIES = POSITION + ORIENTATION + SIZE + (BASE_FRAME, FRAME, STAMP, PUBLISH, LINKED, PUSH) + VELOCITY
-
-_FLOAT_DEFAULTS = POSITION + ORIENTATION + SIZE + (STAMP,)
-_STRING_DEFAULTS = (BASE_FRAME, FRAME)
-
-
-# --- small element helpers -------------------------------------------------------------------------
-
-def _values(element, keys):
-    out = []
-    for key in keys:
-        prop = element._properties.get(key)
-        out.append(prop.value if prop is not None else None)
-    return out
-
-
-def _string(element, key):
-    prop = element._properties.get(key)
-    value = prop.value if prop is not None else None
-    return value if isinstance(value, str) and value else ""
+_FLOAT_DEFAULTS = POSITION_KEYS + ORIENTATION_KEYS + SIZE_KEYS + (TF_TIME_STAMP,)
+_STRING_DEFAULTS = (BASE_FRAME_ID, FRAME_ID)
 
 
 def _flag(element, key, default=False):
@@ -77,53 +68,9 @@ def _flag(element, key, default=False):
     return bool(value)
 
 
-def _set_floats(element, keys, values):
-    values = list(values)
-    if len(values) != len(keys):
-        log.error(_TAG, f"{element.printState()}: {len(keys)} values expected for {', '.join(keys)}, got {values!r}. "
-                        "Ignored.")
-        return
-    for key, value in zip(keys, values, strict=True):
-        element.setProperty(key, None if value is None else float(value), "xsd:double")
-
-
-def _element_pose(element):
-    """((x, y, z), (qx, qy, qz, qw)) of the element, orientation identity if missing; None without position."""
-    p = _values(element, POSITION)
-    if not sr.is_finite(p):
-        return None
-    q = _values(element, ORIENTATION)
-    if not sr.is_finite(q):
-        q = sr.IDENTITY_Q
-    try:
-        q = sr.q_normalize(q)
-    except ValueError:
-        return None
-    return (tuple(float(v) for v in p), q)
-
-
-def _canon_pred(pred):
-    """``:contain`` and ``contain`` as the store writes them: ``skiros:contain`` (the default prefix)."""
-    if not isinstance(pred, str):
-        return pred
-    if pred.startswith(":"):
-        return "skiros" + pred
-    return pred if ":" in pred else "skiros:" + pred
-
-
 def _set_pose(element, pose):
-    _set_floats(element, POSITION, pose[0])
-    _set_floats(element, ORIENTATION, pose[1])
-
-
-class _Frame:
-    """A published frame: its pre-built TransformStamped and, if PushToFrameId is set, its alias."""
-
-    __slots__ = ("msg", "push")
-
-    def __init__(self, msg, push=None):
-        self.msg = msg
-        self.push = push
+    set_floats(element, POSITION_KEYS, pose[0])
+    set_floats(element, ORIENTATION_KEYS, pose[1])
 
 
 class AauSpatialReasoner(DiscreteReasoner):
@@ -147,14 +94,10 @@ class AauSpatialReasoner(DiscreteReasoner):
         self._tf_fresh = False
         self._elements = {}        # id -> copy of the tagged element as last parsed
         self._parents = {}         # id -> id of its spatial parent (every parsed element)
-        self._frames = {}          # id -> _Frame (published)
-        self._chain = {}           # frame id -> (base frame id, pose): our own frames, for local lookups
+        self._frames = FramePublisher(lambda: self._tf)
         self._linked = {}          # ids with LinkedToFrameId (insertion-ordered set)
         self._moving = {}          # ids with a non-zero velocity (insertion-ordered set)
         self._to_rebase = {}       # id -> parent frame its pose must be expressed in
-        self._batch = []
-        self._batch_dirty = False
-        self._last_stamp = None
         self._scene_frame = DEFAULT_SCENE_FRAME
         self._spatial_predicates = None
         self._last_cycle = None
@@ -229,7 +172,7 @@ class AauSpatialReasoner(DiscreteReasoner):
                 self._integrate_velocities(dt, writes)
             if self._linked:
                 self._follow_linked(writes)
-            self._publish()
+            self._frames.publish()
         if writes:
             self._write_back(list(writes.values()))
 
@@ -239,7 +182,7 @@ class AauSpatialReasoner(DiscreteReasoner):
         if store is None or not hasattr(store, "get_recursive"):
             return
         try:
-            tree = store.get_recursive(SCENE_ID, "skiros:sceneProperty", "")
+            tree = store.get_recursive(SCENE_ROOT, "skiros:sceneProperty", "")
         except Exception as e:  # noqa: BLE001 - no scene yet: nothing to publish
             log.debug(_TAG, f"resync: no scene ({e})")
             return
@@ -247,23 +190,20 @@ class AauSpatialReasoner(DiscreteReasoner):
         with self._lock:
             self._clear()
             for e in elements:
-                if e.id == SCENE_ID:
-                    self._scene_frame = _string(e, FRAME) or DEFAULT_SCENE_FRAME
+                if e.id == SCENE_ROOT:
+                    self._scene_frame = text(e, FRAME_ID) or DEFAULT_SCENE_FRAME
                 self._record_parents(e)
             for e in elements:
-                if e.id != SCENE_ID and self._is_tagged(e):
+                if e.id != SCENE_ROOT and self._is_tagged(e):
                     self._track(copy.deepcopy(e), write=False)
 
     def _clear(self):
         self._elements.clear()
         self._parents.clear()
         self._frames.clear()
-        self._chain.clear()
         self._linked.clear()
         self._moving.clear()
         self._to_rebase.clear()
-        self._batch = []
-        self._batch_dirty = True
 
     # ==============================================================================================
     # parse (called by the store on every add / update / remove)
@@ -271,11 +211,11 @@ class AauSpatialReasoner(DiscreteReasoner):
     def parse(self, element, action):
         """Completes an element before the store writes it: frames, spatial parent, rebase; tracks it."""
         with self._lock:
-            if element.id == SCENE_ID:
+            if element.id == SCENE_ROOT:
                 if action in ("add", "update"):
-                    if not _string(element, FRAME):
-                        element.setProperty(FRAME, DEFAULT_SCENE_FRAME, "xsd:string")
-                    self._scene_frame = _string(element, FRAME)
+                    if not text(element, FRAME_ID):
+                        element.setProperty(FRAME_ID, DEFAULT_SCENE_FRAME, "xsd:string")
+                    self._scene_frame = text(element, FRAME_ID)
                 return True
             if action == "remove":
                 self._untrack(element.id)
@@ -324,7 +264,7 @@ class AauSpatialReasoner(DiscreteReasoner):
         if not eid:
             return
         for r in element._relations:
-            if _canon_pred(r["type"]) not in preds or not r.get("state", True):
+            if with_prefix(r["type"]) not in preds or not r.get("state", True):
                 continue
             src, dst = r["src"], r["dst"]
             if not isinstance(src, str) or not isinstance(dst, str):
@@ -337,7 +277,7 @@ class AauSpatialReasoner(DiscreteReasoner):
     def _spatial_parent(self, element):
         preds = self._spatial_preds()
         for r in element._relations:
-            if _canon_pred(r["type"]) in preds and r.get("state", True) and r["dst"] in ("-1", element.id) \
+            if with_prefix(r["type"]) in preds and r.get("state", True) and r["dst"] in ("-1", element.id) \
                     and isinstance(r["src"], str) and r["src"] not in ("-1", element.id):
                 return r["src"]
         return self._parents.get(element.id)
@@ -351,17 +291,17 @@ class AauSpatialReasoner(DiscreteReasoner):
         visited = {element.id}
         parent = self._spatial_parent(element)
         while parent and parent not in visited:
-            if parent == SCENE_ID:
+            if parent == SCENE_ROOT:
                 return self._scene_frame
             visited.add(parent)
             e = self._elements.get(parent)
             if e is None and fetch:
                 e = self._fetch(parent)
             if e is not None and self._is_tagged(e):
-                linked = _string(e, LINKED)
+                linked = text(e, LINKED_TO_FRAME_ID)
                 if linked:
                     return linked
-                if parent in self._frames or (_flag(e, PUBLISH) and _element_pose(e) is not None):
+                if parent in self._frames or (_flag(e, PUBLISH_TF) and geo.element_pose(e) is not None):
                     return parent
             parent = self._parents.get(parent)
             if parent is None and e is not None:
@@ -384,30 +324,30 @@ class AauSpatialReasoner(DiscreteReasoner):
     def _complete(self, element):
         """FrameId, a spatial parent, BaseFrameId and (if needed) the pose rebased into the parent frame."""
         if element.id:
-            element.setProperty(FRAME, element.id, "xsd:string")
-        publish = _flag(element, PUBLISH, False)
+            element.setProperty(FRAME_ID, element.id, "xsd:string")
+        publish = _flag(element, PUBLISH_TF, False)
         if publish and self._spatial_parent(element) is None:
-            element.addRelation(SCENE_ID, "skiros:contain", "-1")
-            self._parents[element.id] = SCENE_ID
+            element.addRelation(SCENE_ROOT, "skiros:contain", "-1")
+            self._parents[element.id] = SCENE_ROOT
         self._to_rebase.pop(element.id, None)
         parent_frame = self._parent_frame(element)
-        base = _string(element, BASE_FRAME)
-        pose = _element_pose(element)
-        if pose is not None and not sr.is_finite(_values(element, ORIENTATION)):
-            _set_floats(element, ORIENTATION, pose[1])      # a position without orientation: identity
+        base = text(element, BASE_FRAME_ID)
+        pose = geo.element_pose(element)
+        if pose is not None and not sr.is_finite(geo.element_values(element, ORIENTATION_KEYS)):
+            set_floats(element, ORIENTATION_KEYS, pose[1])      # a position without orientation: identity
         if not base:
-            if publish or _string(element, LINKED) or pose is not None:
-                element.setProperty(BASE_FRAME, parent_frame, "xsd:string")
-        elif base != parent_frame and (publish or _string(element, LINKED)):
-            if pose is None or _string(element, LINKED):
-                element.setProperty(BASE_FRAME, parent_frame, "xsd:string")
+            if publish or text(element, LINKED_TO_FRAME_ID) or pose is not None:
+                element.setProperty(BASE_FRAME_ID, parent_frame, "xsd:string")
+        elif base != parent_frame and (publish or text(element, LINKED_TO_FRAME_ID)):
+            if pose is None or text(element, LINKED_TO_FRAME_ID):
+                element.setProperty(BASE_FRAME_ID, parent_frame, "xsd:string")
             else:
                 moved = self._rebase_pose(pose, base, parent_frame)
                 if moved is None:
                     self._to_rebase[element.id] = parent_frame
                 else:
                     _set_pose(element, moved)
-                    element.setProperty(BASE_FRAME, parent_frame, "xsd:string")
+                    element.setProperty(BASE_FRAME_ID, parent_frame, "xsd:string")
 
     def _rebase_pose(self, pose, base, target):
         """``pose`` (in ``base``) expressed in ``target``, or None if the frames are not connected yet."""
@@ -425,19 +365,19 @@ class AauSpatialReasoner(DiscreteReasoner):
         if not eid:
             return
         self._elements[eid] = element
-        if _string(element, LINKED):
+        if text(element, LINKED_TO_FRAME_ID):
             self._linked[eid] = None
         else:
             self._linked.pop(eid, None)
-        velocity = _values(element, VELOCITY)
+        velocity = geo.element_values(element, VELOCITY_KEYS)
         if any(v for v in velocity if isinstance(v, (int, float)) and math.isfinite(v)):
             self._moving[eid] = None
         else:
             self._moving.pop(eid, None)
         if not write and eid not in self._to_rebase:
-            base = _string(element, BASE_FRAME)
+            base = text(element, BASE_FRAME_ID)
             parent_frame = self._parent_frame(element, fetch=False)
-            if base and base != parent_frame and _flag(element, PUBLISH) and not _string(element, LINKED):
+            if base and base != parent_frame and _flag(element, PUBLISH_TF) and not text(element, LINKED_TO_FRAME_ID):
                 self._to_rebase[eid] = parent_frame
         self._update_frame(element)
 
@@ -446,88 +386,16 @@ class AauSpatialReasoner(DiscreteReasoner):
         self._linked.pop(eid, None)
         self._moving.pop(eid, None)
         self._to_rebase.pop(eid, None)
-        self._drop_frame(eid)
-
-    def _drop_frame(self, eid):
-        frame = self._frames.pop(eid, None)
-        if frame is not None:
-            self._chain.pop(frame.msg.child_frame_id, None)
-            if frame.push is not None:
-                self._chain.pop(frame.push.child_frame_id, None)
-            self._batch_dirty = True
+        self._frames.drop(eid)
 
     def _update_frame(self, element):
-        """Creates or updates the element's pre-built transform (or drops it when it is not published)."""
-        eid = element.id
-        pose = _element_pose(element)
-        base = _string(element, BASE_FRAME)
-        if not (_flag(element, PUBLISH) and pose is not None and base):
-            self._drop_frame(eid)
+        """Creates or updates the element's published frame (or drops it when it is not published)."""
+        pose = geo.element_pose(element)
+        base = text(element, BASE_FRAME_ID)
+        if not (_flag(element, PUBLISH_TF) and pose is not None and base):
+            self._frames.drop(element.id)
             return
-        frame = self._frames.get(eid)
-        push_id = _string(element, PUSH)
-        if frame is None:
-            frame = _Frame(self._make_transform(base, eid))
-            self._frames[eid] = frame
-            self._batch_dirty = True
-        elif frame.msg.header.frame_id != base:
-            self._chain.pop(frame.msg.child_frame_id, None)
-            frame.msg.header.frame_id = base
-        if push_id:
-            if frame.push is None:
-                frame.push = self._make_transform(base, push_id)
-                self._batch_dirty = True
-            elif frame.push.child_frame_id != push_id:
-                self._chain.pop(frame.push.child_frame_id, None)
-                frame.push.child_frame_id = push_id
-            frame.push.header.frame_id = base
-        elif frame.push is not None:
-            self._chain.pop(frame.push.child_frame_id, None)
-            frame.push = None
-            self._batch_dirty = True
-        self._set_frame_pose(frame, pose)
-
-    def _set_frame_pose(self, frame, pose):
-        remember = getattr(self._tf, "remember", None)
-        for msg in (frame.msg, frame.push):
-            if msg is None:
-                continue
-            t, r = msg.transform.translation, msg.transform.rotation
-            (t.x, t.y, t.z), (r.x, r.y, r.z, r.w) = pose
-            self._chain[msg.child_frame_id] = (msg.header.frame_id, pose)
-            if remember is not None:
-                remember(msg)       # frames others hang below ours resolve in our own buffer too
-
-    @staticmethod
-    def _make_transform(parent, child):
-        from geometry_msgs.msg import TransformStamped
-        msg = TransformStamped()
-        msg.header.frame_id = parent
-        msg.child_frame_id = child
-        msg.transform.rotation.w = 1.0
-        return msg
-
-    def _publish(self):
-        tf = self._tf
-        if tf is None:
-            return
-        if self._batch_dirty:
-            batch = []
-            for frame in self._frames.values():
-                batch.append(frame.msg)
-                if frame.push is not None:
-                    batch.append(frame.push)
-            self._batch = batch
-            self._batch_dirty = False
-        if not self._batch:
-            return
-        stamp = tf.now()
-        if stamp == self._last_stamp:
-            return          # time did not move (paused simulation): tf2 would drop repeated data
-        self._last_stamp = stamp
-        for msg in self._batch:
-            msg.header.stamp = stamp
-        tf.publish(self._batch)
+        self._frames.update(element.id, pose, base, text(element, PUSH_TO_FRAME_ID))
 
     # ==============================================================================================
     # the loop's work
@@ -538,8 +406,8 @@ class AauSpatialReasoner(DiscreteReasoner):
             if e is None:
                 self._to_rebase.pop(eid, None)
                 continue
-            pose = _element_pose(e)
-            base = _string(e, BASE_FRAME)
+            pose = geo.element_pose(e)
+            base = text(e, BASE_FRAME_ID)
             if pose is None or not base or base == parent_frame:
                 self._to_rebase.pop(eid, None)
                 continue
@@ -548,20 +416,20 @@ class AauSpatialReasoner(DiscreteReasoner):
                 continue
             self._to_rebase.pop(eid, None)
             _set_pose(e, moved)
-            e.setProperty(BASE_FRAME, parent_frame, "xsd:string")
+            e.setProperty(BASE_FRAME_ID, parent_frame, "xsd:string")
             self._update_frame(e)
             writes[eid] = e
 
     def _integrate_velocities(self, dt, writes):
         for eid in list(self._moving):
             e = self._elements.get(eid)
-            pose = _element_pose(e) if e is not None else None
+            pose = geo.element_pose(e) if e is not None else None
             if pose is None:
                 continue
             v = [float(x) if isinstance(x, (int, float)) and math.isfinite(x) else 0.0
-                 for x in _values(e, VELOCITY)]
+                 for x in geo.element_values(e, VELOCITY_KEYS)]
             p = tuple(pose[0][i] + v[i] * dt for i in range(3))
-            _set_floats(e, POSITION, p)
+            set_floats(e, POSITION_KEYS, p)
             self._update_frame(e)
             writes[eid] = e
 
@@ -570,23 +438,23 @@ class AauSpatialReasoner(DiscreteReasoner):
             e = self._elements.get(eid)
             if e is None:
                 continue
-            linked = _string(e, LINKED)
-            base = _string(e, BASE_FRAME) or self._parent_frame(e, fetch=False)
+            linked = text(e, LINKED_TO_FRAME_ID)
+            base = text(e, BASE_FRAME_ID) or self._parent_frame(e, fetch=False)
             if not linked or linked == base:
                 continue
             pose = self._pose_between(base, linked)
             if pose is None:
                 self._warn_once(f"linked:{eid}", f"{eid}: no tf from {base} to {linked} yet")
                 continue
-            current = _element_pose(e)
-            if current is not None and _string(e, BASE_FRAME) == base and sr.poses_close(
+            current = geo.element_pose(e)
+            if current is not None and text(e, BASE_FRAME_ID) == base and sr.poses_close(
                     current, pose, self.POSITION_TOLERANCE, self.ORIENTATION_TOLERANCE):
                 continue
             _set_pose(e, pose)
-            e.setProperty(BASE_FRAME, base, "xsd:string")
+            e.setProperty(BASE_FRAME_ID, base, "xsd:string")
             if self._tf is not None:
                 try:
-                    e.setProperty(STAMP, self._tf.now().to_sec(), "xsd:double")
+                    e.setProperty(TF_TIME_STAMP, self._tf.now().to_sec(), "xsd:double")
                 except AttributeError:
                     pass
             self._update_frame(e)
@@ -628,17 +496,6 @@ class AauSpatialReasoner(DiscreteReasoner):
     # ==============================================================================================
     # transforms
     # ==============================================================================================
-    def _root_pose(self, frame):
-        """(root, pose of ``frame`` in root) following our own frames up to one we do not publish."""
-        pose = ((0.0, 0.0, 0.0), sr.IDENTITY_Q)
-        seen = set()
-        while frame in self._chain and frame not in seen:
-            seen.add(frame)
-            base, p = self._chain[frame]
-            pose = sr.compose(p, pose)
-            frame = base
-        return frame, pose
-
     def _ensure_tf(self):
         if self._tf is None:
             try:
@@ -657,8 +514,8 @@ class AauSpatialReasoner(DiscreteReasoner):
         """The pose of frame ``target`` in frame ``base`` (our frames locally, the rest through tf), or None."""
         if base == target:
             return ((0.0, 0.0, 0.0), sr.IDENTITY_Q)
-        rb, tb = self._root_pose(base)
-        rt, tt = self._root_pose(target)
+        rb, tb = self._frames.root_pose(base)
+        rt, tt = self._frames.root_pose(target)
         if rb == rt:
             return sr.relative(tb, tt)
         tf = self._ensure_tf()
@@ -687,8 +544,8 @@ class AauSpatialReasoner(DiscreteReasoner):
 
     def transform(self, element, target_frame, duration=0.0):
         """Re-expresses the element's pose in ``target_frame`` (and sets BaseFrameId). True on success."""
-        pose = _element_pose(element)
-        base = _string(element, BASE_FRAME)
+        pose = geo.element_pose(element)
+        base = text(element, BASE_FRAME_ID)
         if pose is None or not base:
             log.error(_TAG, f"transform: {element.printState()} has no pose or BaseFrameId")
             return False
@@ -697,7 +554,7 @@ class AauSpatialReasoner(DiscreteReasoner):
             log.error(_TAG, f"transform: no tf from {base} to {target_frame}")
             return False
         _set_pose(element, sr.compose(t, pose))
-        element.setProperty(BASE_FRAME, target_frame, "xsd:string")
+        element.setProperty(BASE_FRAME_ID, target_frame, "xsd:string")
         return True
 
     # ==============================================================================================
@@ -711,11 +568,11 @@ class AauSpatialReasoner(DiscreteReasoner):
         for key in _STRING_DEFAULTS:
             if not element.hasProperty(key):
                 element.setProperty(key, None, "xsd:string")
-        if not element.hasProperty(PUBLISH, not_none=True):
-            element.setProperty(PUBLISH, True, "xsd:boolean")
+        if not element.hasProperty(PUBLISH_TF, not_none=True):
+            element.setProperty(PUBLISH_TF, True, "xsd:boolean")
 
     def onRemoveProperties(self, element):
-        for key in _FLOAT_DEFAULTS + _STRING_DEFAULTS + (PUBLISH,):
+        for key in _FLOAT_DEFAULTS + _STRING_DEFAULTS + (PUBLISH_TF,):
             element.removeProperty(key)
 
     def getAssociatedData(self):
@@ -728,123 +585,27 @@ class AauSpatialReasoner(DiscreteReasoner):
         return list(sr.SPATIAL_RELATIONS)
 
     def hasData(self, element, get_code):
-        if get_code in (":Position",):
-            keys = POSITION
-        elif get_code in (":Orientation", ":OrientationEuler"):
-            keys = ORIENTATION
-        elif get_code in (":Pose", ":PoseMsg"):
-            keys = POSITION + ORIENTATION
-        elif get_code in (":PoseStampedMsg", ":TransformMsg"):
-            return sr.is_finite(_values(element, POSITION + ORIENTATION)) and bool(_string(element, BASE_FRAME))
-        elif get_code == ":Size":
-            keys = SIZE
-        else:
-            log.error(_TAG, f"hasData: unknown code '{get_code}' (known: {', '.join(DATA_CODES)})")
-            return False
-        return sr.is_finite(_values(element, keys))
+        return data_codes.has_data(element, get_code)
 
     def getData(self, element, get_code):
-        """``:Position`` [x, y, z], ``:Orientation`` [x, y, z, w], ``:OrientationEuler`` [r, p, y],
-        ``:Pose`` ([x, y, z], [x, y, z, w]), ``:Size`` [x, y, z] (None for missing values);
-        ``:PoseMsg``, ``:PoseStampedMsg``, ``:TransformMsg`` (None without a pose)."""
-        if get_code == ":Position":
-            return _values(element, POSITION)
-        if get_code == ":Orientation":
-            return _values(element, ORIENTATION)
-        if get_code == ":OrientationEuler":
-            q = _values(element, ORIENTATION)
-            if not sr.is_finite(q):
-                return [None, None, None]
-            try:
-                return list(sr.euler_from_quaternion(q))
-            except ValueError:
-                return [None, None, None]
-        if get_code == ":Pose":
-            return (_values(element, POSITION), _values(element, ORIENTATION))
-        if get_code == ":Size":
-            return _values(element, SIZE)
-        if get_code in (":PoseMsg", ":PoseStampedMsg", ":TransformMsg"):
-            return self._make_msg(element, get_code)
-        log.error(_TAG, f"getData: unknown code '{get_code}' (known: {', '.join(DATA_CODES)})")
-        return None
-
-    def _make_msg(self, element, code):
-        from geometry_msgs.msg import Pose, PoseStamped, TransformStamped
-        p = _values(element, POSITION)
-        q = _values(element, ORIENTATION)
-        if not sr.is_finite(p):
-            return None
-        if not sr.is_finite(q):
-            q = sr.IDENTITY_Q
-        if code == ":TransformMsg":
-            msg = TransformStamped()
-            header = msg.header
-            msg.child_frame_id = _string(element, FRAME) or element.id
-            t, r = msg.transform.translation, msg.transform.rotation
-        else:
-            pose = Pose()
-            t, r = pose.position, pose.orientation
-            if code == ":PoseMsg":
-                msg, header = pose, None
-            else:
-                msg = PoseStamped(pose=pose)
-                header = msg.header
-        t.x, t.y, t.z = (float(v) for v in p)
-        r.x, r.y, r.z, r.w = (float(v) for v in q)
-        if header is not None:
-            header.frame_id = _string(element, BASE_FRAME)
-            stamp = _values(element, (STAMP,))[0]
-            if isinstance(stamp, (int, float)) and math.isfinite(stamp) and stamp > 0:
-                import genpy
-                header.stamp = genpy.Time.from_sec(float(stamp))
-        return msg
+        """See :func:`skiros2_std_reasoners.data_codes.get_data`."""
+        return data_codes.get_data(element, get_code)
 
     def setData(self, element, data, set_code):
-        """Sets the backing properties from a data code's value (see ``getData``)."""
-        if set_code == ":Position":
-            _set_floats(element, POSITION, data)
-        elif set_code == ":Orientation":
-            _set_floats(element, ORIENTATION, data)
-        elif set_code == ":OrientationEuler":
-            _set_floats(element, ORIENTATION, sr.quaternion_from_euler(*data))
-        elif set_code == ":Pose":
-            _set_floats(element, POSITION, data[0])
-            _set_floats(element, ORIENTATION, data[1])
-        elif set_code == ":Size":
-            _set_floats(element, SIZE, data)
-        elif set_code in (":PoseMsg", ":PoseStampedMsg"):
-            pose = data.pose if set_code == ":PoseStampedMsg" else data
-            _set_floats(element, POSITION, (pose.position.x, pose.position.y, pose.position.z))
-            o = pose.orientation
-            _set_floats(element, ORIENTATION, (o.x, o.y, o.z, o.w))
-            if set_code == ":PoseStampedMsg":
-                self._set_header(element, data.header)
-        elif set_code == ":TransformMsg":
-            t, r = data.transform.translation, data.transform.rotation
-            _set_floats(element, POSITION, (t.x, t.y, t.z))
-            _set_floats(element, ORIENTATION, (r.x, r.y, r.z, r.w))
-            self._set_header(element, data.header)
-        else:
-            log.error(_TAG, f"setData: unknown code '{set_code}' (known: {', '.join(DATA_CODES)})")
-
-    @staticmethod
-    def _set_header(element, header):
-        if header.frame_id:
-            element.setProperty(BASE_FRAME, header.frame_id, "xsd:string")
-        stamp = header.stamp.to_sec()
-        element.setProperty(STAMP, stamp if stamp > 0 else None, "xsd:double")
+        """See :func:`skiros2_std_reasoners.data_codes.set_data`."""
+        data_codes.set_data(element, data, set_code)
 
     # ==============================================================================================
     # relations
     # ==============================================================================================
     def _relative_pose(self, sub, obj):
         """The object's pose in the subject's frame, or None."""
-        ps, po = _element_pose(sub), _element_pose(obj)
+        ps, po = geo.element_pose(sub), geo.element_pose(obj)
         if ps is None or po is None:
             return None
-        bs, bo = _string(sub, BASE_FRAME), _string(obj, BASE_FRAME)
-        fs = _string(sub, FRAME) or sub.id
-        fo = _string(obj, FRAME) or obj.id
+        bs, bo = text(sub, BASE_FRAME_ID), text(obj, BASE_FRAME_ID)
+        fs = text(sub, FRAME_ID) or sub.id
+        fo = text(obj, FRAME_ID) or obj.id
         if bs == bo:
             return sr.relative(ps, po)
         if fs and bo == fs:
@@ -867,7 +628,7 @@ class AauSpatialReasoner(DiscreteReasoner):
         rel = self._relative_pose(sub, obj)
         if rel is None:
             return [[sr.UNKNOWN, None]] if with_metrics else [sr.UNKNOWN]
-        return sr.box_relations(sr.size_or_zero(_values(sub, SIZE)), rel[0], sr.size_or_zero(_values(obj, SIZE)),
+        return sr.box_relations(sr.size_or_zero(geo.element_values(sub, SIZE_KEYS)), rel[0], sr.size_or_zero(geo.element_values(obj, SIZE_KEYS)),
                                 rel[1], with_metrics)
 
 

@@ -1,13 +1,8 @@
-"""The spatial reasoner's math, free of ROS: quaternions, rigid transforms, Allen intervals, box relations.
+"""The spatial reasoner's relations, free of ROS: Allen intervals and box relations.
 
-Conventions:
-
-- A position is ``(x, y, z)``, an orientation a unit quaternion ``(x, y, z, w)`` (the order of
-  geometry_msgs and tf), Euler angles are ``(roll, pitch, yaw)`` about the static axes x, y, z
-  (tf's default ``sxyz``: ``R = Rz(yaw) Ry(pitch) Rx(roll)``).
-- A pose ``(p, q)`` of frame B in frame A maps a point in B to A: ``x_A = R(q) x_B + p``.
-- An interval relation reads "subject R object": ``:pX`` means the subject's extent on the x axis
-  precedes the object's.
+Poses and the rigid-transform math are :mod:`skiros2_common.core.geometry` (re-exported here for the code that
+imported them from this module). An interval relation reads "subject R object": ``:pX`` means the subject's
+extent on the x axis precedes the object's.
 
 Allen's 13 interval relations (``a`` = subject interval, ``b`` = object interval):
 
@@ -25,6 +20,22 @@ eq   same interval
 """
 
 import math
+
+from skiros2_common.core.geometry import (  # noqa: F401 - re-exported: the transform math used to live here
+    IDENTITY_Q,
+    compose,
+    euler_from_quaternion,
+    invert,
+    is_finite,
+    poses_close,
+    q_angle,
+    q_conjugate,
+    q_multiply,
+    q_normalize,
+    q_rotate,
+    quaternion_from_euler,
+    relative,
+)
 
 ALLEN_CODES = ("p", "pi", "m", "mi", "o", "oi", "s", "si", "d", "di", "f", "fi", "eq")
 """The 13 Allen interval relations."""
@@ -46,118 +57,6 @@ REL_TOLERANCE = 1e-6
 """... or closer than this fraction of their magnitude."""
 ANGLE_TOLERANCE = 0.05
 """Rotations up to this angle (radians) count as the same orientation."""
-
-IDENTITY_Q = (0.0, 0.0, 0.0, 1.0)
-
-
-# --- quaternions ----------------------------------------------------------------------------------
-
-def q_normalize(q):
-    """The unit quaternion of ``q``.
-
-    Raises:
-        ValueError: ``q`` has (almost) zero length or is not finite.
-    """
-    n = math.sqrt(sum(c * c for c in q))
-    if not math.isfinite(n) or n < 1e-12:
-        raise ValueError(f"quaternion {tuple(q)} has no direction (length {n})")
-    return tuple(c / n for c in q)
-
-
-def q_multiply(a, b):
-    """Hamilton product ``a * b`` (rotation b first, then a)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz)
-
-
-def q_conjugate(q):
-    """The inverse rotation of a unit quaternion."""
-    return (-q[0], -q[1], -q[2], q[3])
-
-
-def q_rotate(q, v):
-    """The vector ``v`` rotated by the unit quaternion ``q``."""
-    x, y, z, w = q
-    vx, vy, vz = v
-    # t = 2 * cross(q.xyz, v); v' = v + w * t + cross(q.xyz, t)
-    tx = 2.0 * (y * vz - z * vy)
-    ty = 2.0 * (z * vx - x * vz)
-    tz = 2.0 * (x * vy - y * vx)
-    return (vx + w * tx + (y * tz - z * ty),
-            vy + w * ty + (z * tx - x * tz),
-            vz + w * tz + (x * ty - y * tx))
-
-
-def q_angle(q):
-    """The rotation angle of a quaternion, in [0, pi]: ``2 acos |w|`` of its unit quaternion."""
-    w = abs(q_normalize(q)[3])
-    return 2.0 * math.acos(min(1.0, w))
-
-
-def quaternion_from_euler(roll, pitch, yaw):
-    """The quaternion ``(x, y, z, w)`` of static-axes roll, pitch, yaw (tf's ``sxyz``)."""
-    cr, sr = math.cos(roll / 2.0), math.sin(roll / 2.0)
-    cp, sp = math.cos(pitch / 2.0), math.sin(pitch / 2.0)
-    cy, sy = math.cos(yaw / 2.0), math.sin(yaw / 2.0)
-    return (sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy)
-
-
-def euler_from_quaternion(q):
-    """Static-axes ``(roll, pitch, yaw)`` of a quaternion (tf's ``sxyz``); pitch in [-pi/2, pi/2]."""
-    x, y, z, w = q_normalize(q)
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    sinp = max(-1.0, min(1.0, 2.0 * (w * y - z * x)))
-    pitch = math.asin(sinp)
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return (roll, pitch, yaw)
-
-
-# --- rigid transforms -----------------------------------------------------------------------------
-
-def compose(a, b):
-    """The pose ``a * b``: b expressed in a's parent frame (a = pose of B in A, b = pose of C in B)."""
-    (pa, qa), (pb, qb) = a, b
-    r = q_rotate(qa, pb)
-    return ((pa[0] + r[0], pa[1] + r[1], pa[2] + r[2]), q_multiply(qa, qb))
-
-
-def invert(a):
-    """The inverse pose: if ``a`` is the pose of B in A, the pose of A in B."""
-    p, q = a
-    qi = q_conjugate(q)
-    r = q_rotate(qi, p)
-    return ((-r[0], -r[1], -r[2]), qi)
-
-
-def relative(a, b):
-    """The pose of b in a's frame, when both are poses in the same frame: ``inv(a) * b``."""
-    return compose(invert(a), b)
-
-
-def is_finite(values):
-    """True if every value is a finite number (no None, no NaN)."""
-    try:
-        return all(v is not None and math.isfinite(v) for v in values)
-    except TypeError:
-        return False
-
-
-def poses_close(a, b, position_tolerance=1e-6, orientation_tolerance=1e-5):
-    """True if two poses differ by no more than the tolerances (per coordinate, quaternion sign aware)."""
-    (pa, qa), (pb, qb) = a, b
-    if any(abs(x - y) > position_tolerance for x, y in zip(pa, pb, strict=True)):
-        return False
-    if all(abs(x - y) <= orientation_tolerance for x, y in zip(qa, qb, strict=True)):
-        return True
-    return all(abs(x + y) <= orientation_tolerance for x, y in zip(qa, qb, strict=True))
-
 
 # --- Allen intervals ------------------------------------------------------------------------------
 

@@ -48,13 +48,13 @@ def test_all_frames_go_in_one_prebuilt_message(store, reasoner, fake_tf):
     assert [c for _p, c, *_ in fake_tf.sent[-1]] == ids
     stamps = {s for _p, _c, s, *_ in fake_tf.sent[-1]}
     assert len(stamps) == 1 and stamps != {s for _p, _c, s, *_ in fake_tf.sent[0]}
-    batch = list(reasoner._batch)
+    batch = list(reasoner._frames.batch)
     reasoner.cycle()
-    assert all(a is b for a, b in zip(batch, reasoner._batch, strict=True))  # no message built per cycle
+    assert all(a is b for a, b in zip(batch, reasoner._frames.batch, strict=True))  # no message built per cycle
     moved = store.get_element(ids[5])
     moved.setData(":Position", [50.0, 1.0, 0.0])
     store.update_element(moved, "test")
-    assert reasoner._batch[5] is batch[5]
+    assert reasoner._frames.batch[5] is batch[5]
     reasoner.cycle()
     assert fake_tf.last()[ids[5]][1] == (50.0, 1.0, 0.0)
 

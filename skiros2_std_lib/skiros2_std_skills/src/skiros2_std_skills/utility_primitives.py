@@ -19,8 +19,7 @@ The wm_* primitives need the world model interface they were initialised with (`
 
 import time
 
-import numpy as np
-
+from skiros2_common.core import geometry as geo
 from skiros2_common.core.abstract_skill import SkillDescription
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.primitive import PrimitiveBase
@@ -318,7 +317,8 @@ class wm_move_and_transform_object(_WmMoveObjectBase):
         start, target, obj = moved
         target_frame = _first(target, "skiros:FrameId") or target.id
         base_frame = _first(obj, "skiros:BaseFrameId")
-        if _has_pose(obj) and base_frame and base_frame != target_frame:
+        pose = geo.element_pose(obj)
+        if pose is not None and base_frame and base_frame != target_frame:
             try:
                 t_root_base, root_a = _frame_to_root(self._wmi, base_frame, obj.id)
                 t_root_target, root_b = _frame_to_root(self._wmi, target_frame, obj.id)
@@ -327,68 +327,19 @@ class wm_move_and_transform_object(_WmMoveObjectBase):
             if root_a != root_b:
                 return self.fail(f"Cannot express {obj.id} in {target_frame}: frame {base_frame} is under "
                                  f"{root_a}, {target_frame} under {root_b} in the world model", -1)
-            _set_pose(obj, np.linalg.inv(t_root_target) @ t_root_base @ _pose_matrix(obj))
+            p, q = geo.compose(geo.invert(t_root_target), geo.compose(t_root_base, pose))
+            geo.set_element_pose(obj, (p, q if q[3] >= 0 else tuple(-c for c in q)))  # one sign: w >= 0
         obj.setProperty("skiros:BaseFrameId", target_frame)
         return self.success(f"{obj.id} moved from {start.id if start is not None else '?'} to {target.id} "
                             f"(pose in {target_frame}).")
 
 
-# --- pose helpers (numpy; quaternions x, y, z, w as in the world model) --------------------------
-_POSITION = ("skiros:PositionX", "skiros:PositionY", "skiros:PositionZ")
-_ORIENTATION = ("skiros:OrientationX", "skiros:OrientationY", "skiros:OrientationZ", "skiros:OrientationW")
-
+# --- frames in the world model ------------------------------------------------------------------
 
 def _first(element, key):
     if not element.hasProperty(key):
         return None
     return element.getProperty(key).value
-
-
-def _has_pose(element):
-    return all(_first(element, k) is not None for k in _POSITION)
-
-
-def _quaternion_matrix(q):
-    x, y, z, w = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def _matrix_quaternion(r):
-    """Rotation matrix -> quaternion (x, y, z, w), w >= 0 (Shepperd's method)."""
-    trace = np.trace(r)
-    if trace > 0:
-        s = 2.0 * np.sqrt(trace + 1.0)
-        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
-    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-        q = [0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s]
-    elif r[1, 1] > r[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-        q = [(r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s]
-    else:
-        s = 2.0 * np.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-        q = [(r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s]
-    q = np.array(q)
-    return -q if q[3] < 0 else q
-
-
-def _pose_matrix(element):
-    """The element's pose in its BaseFrameId as a 4x4 matrix (missing orientation: identity)."""
-    t = np.eye(4)
-    t[:3, 3] = [float(_first(element, k)) for k in _POSITION]
-    q = [_first(element, k) for k in _ORIENTATION]
-    if all(v is not None for v in q) and any(float(v) != 0.0 for v in q):
-        t[:3, :3] = _quaternion_matrix(np.array([float(v) for v in q]))
-    return t
-
-
-def _set_pose(element, t):
-    for key, v in zip(_POSITION, t[:3, 3], strict=True):
-        element.setProperty(key, float(v), "xsd:double")
-    for key, v in zip(_ORIENTATION, _matrix_quaternion(t[:3, :3]), strict=True):
-        element.setProperty(key, float(v), "xsd:double")
 
 
 def _frame_element(wmi, frame):
@@ -405,8 +356,8 @@ def _frame_element(wmi, frame):
 
 
 def _frame_to_root(wmi, frame, moving_id, max_depth=32):
-    """(transform root <- frame, root frame name), walking BaseFrameIds through the world model."""
-    t = np.eye(4)
+    """(pose of ``frame`` in the root frame, root frame name), walking BaseFrameIds through the world model."""
+    t = geo.IDENTITY
     seen = []
     while len(seen) < max_depth:
         element = _frame_element(wmi, frame)
@@ -414,10 +365,11 @@ def _frame_to_root(wmi, frame, moving_id, max_depth=32):
             return t, frame
         if element.id == moving_id:
             raise ValueError(f"Frame {frame} belongs to the object being moved")
-        if not _has_pose(element):
+        pose = geo.element_pose(element)
+        if pose is None:
             raise ValueError(f"{element.id} (frame {frame}) has no pose in the world model")
         seen.append(frame)
-        t = _pose_matrix(element) @ t
+        t = geo.compose(pose, t)
         parent = _first(element, "skiros:BaseFrameId")
         if not parent:
             raise ValueError(f"{element.id} (frame {frame}) has a pose but no skiros:BaseFrameId")

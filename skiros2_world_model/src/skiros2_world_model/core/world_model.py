@@ -42,7 +42,9 @@ from typing import Protocol
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 
 import skiros2_common.tools.logger as log
+from skiros2_common.core import vocabulary
 from skiros2_common.core.property import Property
+from skiros2_common.core.vocabulary import SCENE_ROOT
 from skiros2_common.core.world_element import SELF, Element
 
 from .errors import WorldModelError
@@ -54,14 +56,11 @@ from .turtle_io import TurtleError, parse_turtle, to_turtle, write_atomically
 __all__ = ["POSE_KEYS", "SCENE_ROOT", "ChangeRecorder", "WorldModel", "WorldModelError"]
 
 _TAG = "WorldModel"
-SCENE_ROOT = "skiros:Scene-0"
-"""Id of the root of every scene."""
-POSE_KEYS = frozenset(f"skiros:{k}{a}" for k in ("Position", "Size") for a in "XYZ") | frozenset(
-    f"skiros:Orientation{a}" for a in "XYZW")
+POSE_KEYS = frozenset(vocabulary.POSE_KEYS)
 """Properties whose values must be finite numbers (a NaN pose breaks tf and every geometric reasoner)."""
-_HAS_TEMPLATE = "skiros:hasTemplate"
-_TEMPLATE = "skiros:Template"
-_SPATIAL = "skiros:spatiallyRelated"
+_HAS_TEMPLATE = vocabulary.HAS_TEMPLATE
+_TEMPLATE = vocabulary.TEMPLATE
+_SPATIAL = vocabulary.SPATIALLY_RELATED
 _ANY = ("", "Unknown")  # a template type or label that matches anything
 _NAME_CACHE_SIZE = 20_000
 

@@ -11,6 +11,8 @@ import os
 import sys
 import textwrap
 
+from skiros2_common.core.vocabulary import SCENE_ROOT
+
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
@@ -86,7 +88,7 @@ def _prog(default):
 
 
 # --- view_scene ----------------------------------------------------------------------------------
-def format_scene(elements, children_preds, verbose=False, root="skiros:Scene-0"):
+def format_scene(elements, children_preds, verbose=False, root=SCENE_ROOT):
     """The scene as text lines: a tree from ``root`` over ``children_preds``, then what it did not reach."""
     from skiros2_common.core.world_element import SELF
 
@@ -152,13 +154,13 @@ def main_view_scene(argv=None):
     p.add_argument("-v", "--verbose", action="store_true", help="also print properties and other relations")
     p.add_argument("-a", "--all", action="store_true",
                    help="indent over every scene relation (skiros:sceneProperty: also skills, parameters)")
-    p.add_argument("--root", default="skiros:Scene-0", help="print the branch of this element (default the scene)")
+    p.add_argument("--root", default=SCENE_ROOT, help="print the branch of this element (default the scene)")
     args = p.parse_args(argv)
 
     def body():
         wmi = _connect(prog, args.timeout)
         preds = set(wmi.get_sub_properties("skiros:sceneProperty" if args.all else "skiros:spatiallyRelated"))
-        if args.root == "skiros:Scene-0":
+        if args.root == SCENE_ROOT:
             elements, snapshot = wmi.get_scene()
         else:
             elements, snapshot = wmi.get_branch(args.root), ""
@@ -261,14 +263,14 @@ def main_edit_scene(argv=None):
     a.add_argument("type", help="the ontology class, e.g. skiros:Product")
     a.add_argument("label", nargs="?", default="", help="its label")
     a.add_argument("-p", "--property", action="append", metavar="KEY=VALUE", help=prop_help)
-    a.add_argument("--parent", default="skiros:Scene-0", help="the parent element (default skiros:Scene-0)")
+    a.add_argument("--parent", default=SCENE_ROOT, help="the parent element (default skiros:Scene-0)")
     a.add_argument("--relation", default="skiros:contain", help="relation parent -> element (default skiros:contain)")
     a.add_argument("--no-parent", action="store_true", help="add it without a parent relation")
 
     i = sub.add_parser("instanciate", help="add an instance of a template individual of the ontology; prints the ids")
     i.add_argument("template", help="the template individual, e.g. skiros:test_robot")
     i.add_argument("-r", "--recursive", action="store_true", help="also instanciate what it hasA / contains")
-    i.add_argument("--parent", default="skiros:Scene-0", help="the parent element (default skiros:Scene-0)")
+    i.add_argument("--parent", default=SCENE_ROOT, help="the parent element (default skiros:Scene-0)")
     i.add_argument("--relation", default="skiros:contain", help="relation parent -> element (default skiros:contain)")
 
     s = sub.add_parser("set", help="set properties (and the label) of an element")

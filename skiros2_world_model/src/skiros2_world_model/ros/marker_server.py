@@ -38,45 +38,27 @@ import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 import skiros2_msgs.srv as srvs
+from skiros2_common.core import geometry as geo
+from skiros2_common.core.vocabulary import BASE_FRAME_ID, SCENE_ROOT
 
 __all__ = ["MarkerServer", "element_pose", "make_marker", "main"]
 
 _TAG = "wm_markers"
-SCENE_ROOT = "skiros:Scene-0"
-POSITION = ("skiros:PositionX", "skiros:PositionY", "skiros:PositionZ")
-ORIENTATION = ("skiros:OrientationX", "skiros:OrientationY", "skiros:OrientationZ", "skiros:OrientationW")
-SIZE = ("skiros:SizeX", "skiros:SizeY", "skiros:SizeZ")
-BASE_FRAME = "skiros:BaseFrameId"
 _DRAG_HOLD = 1.0   # s after the last feedback during which world-model echoes do not move the marker
-
-
-def _value(e, key):
-    prop = e._properties.get(key)
-    return prop.value if prop is not None else None
-
-
-def _finite(values):
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
 
 
 def element_pose(e):
     """``(frame, (x, y, z), (qx, qy, qz, qw))`` of an element with a pose and a BaseFrameId, else None."""
-    frame = _value(e, BASE_FRAME)
-    p = [_value(e, k) for k in POSITION]
-    if not frame or not isinstance(frame, str) or not _finite(p):
+    frame = geo.element_values(e, (BASE_FRAME_ID,))[0]
+    pose = geo.element_pose(e)
+    if not frame or not isinstance(frame, str) or pose is None:
         return None
-    q = [_value(e, k) for k in ORIENTATION]
-    n = math.sqrt(sum(c * c for c in q)) if _finite(q) else 0.0
-    q = [c / n for c in q] if n > 1e-9 else [0.0, 0.0, 0.0, 1.0]
-    return frame, tuple(float(v) for v in p), tuple(q)
+    return frame, pose[0], pose[1]
 
 
 def element_size(e, default=0.1):
-    out = []
-    for k in SIZE:
-        v = _value(e, k)
-        out.append(float(v) if _finite([v]) and v > 0 else default)
-    return tuple(out)
+    """The element's size, ``default`` for each axis that is missing, not finite or not positive."""
+    return tuple(v if math.isfinite(v) and v > 0 else default for v in geo.element_size(e, default))
 
 
 def _pose_msg(position, orientation):
@@ -273,12 +255,8 @@ class MarkerServer:
         except Exception as ex:  # noqa: BLE001 - removed meanwhile
             log.warn(_TAG, f"Cannot move {eid}: {ex}")
             return False
-        for key, v in zip(POSITION, (pose.position.x, pose.position.y, pose.position.z), strict=True):
-            e.setProperty(key, float(v), "xsd:double")
-        o = pose.orientation
-        for key, v in zip(ORIENTATION, (o.x, o.y, o.z, o.w), strict=True):
-            e.setProperty(key, float(v), "xsd:double")
-        e.setProperty(BASE_FRAME, frame, "xsd:string")
+        p, o = pose.position, pose.orientation
+        geo.set_element_pose(e, ((p.x, p.y, p.z), (o.x, o.y, o.z, o.w)), frame)
         try:
             self._wmi.update_element_properties(e, self._reasoner)
         except Exception as ex:  # noqa: BLE001 - the server refused it: say so and go on

@@ -36,6 +36,7 @@ import skiros2_msgs.srv as srvs
 from skiros2_common.core import world_element
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.property import Property
+from skiros2_common.core.vocabulary import CONTAIN, HAS_A, SCENE_PROPERTY, SCENE_ROOT
 from skiros2_common.core.world_element import SELF, Element
 from skiros2_world_model.core.world_model_abstract_interface import WmException, WorldModelAbstractInterface
 from skiros2_world_model.ros.ontology_interface import OntologyInterface, register_own_file, wait_for_services
@@ -44,9 +45,7 @@ __all__ = ["Element", "SceneCache", "WmException", "WorldModelInterface"]
 
 register_own_file(__file__)
 
-SCENE_ROOT = "skiros:Scene-0"
-SCENE_PROPERTY = "skiros:sceneProperty"
-DEFAULT_INSTANCIATE_FILTER = ("skiros:hasA", "skiros:contain")
+DEFAULT_INSTANCIATE_FILTER = (HAS_A, CONTAIN)
 
 _NEVER = "\x00never"   # a snapshot id no message has: the cache takes nothing from the server until in step again
 

@@ -35,6 +35,9 @@ LOGGER_NAME = "rosout.skiros2"
 """Name of the :class:`logging.Logger` every function of this module writes to (a child of rospy's ``rosout``)."""
 
 _logger = logging.getLogger(LOGGER_NAME)
+# rosgraph's RospyLogger (the logger class once rospy is imported) ignores ``stacklevel`` and names the outermost
+# frame as the caller; this logger always uses the standard lookup, so records point at the caller of info() etc.
+_logger.findCaller = logging.Logger.findCaller.__get__(_logger)
 
 _LEVEL_NAMES = {
     "debug": logging.DEBUG,
