@@ -46,18 +46,33 @@ class Nodes:
             proc.stop()
 
 
-def start_system(master, folder, planner_timeout=30.0):
-    """World model, skill manager test_robot and task manager; returns the Nodes (the action server is up)."""
+def start_task_manager(nodes, name="tm", params=None):
+    """Starts a task manager node ``/<name>`` (PDDL files in ``<folder>/pddl_<name>``); returns an action client
+    of its ``task_plan`` once the server is up."""
     import actionlib
 
     import skiros2_msgs.msg as msgs
+    from skiros2_common.testing import clear_private_params, wait_for
+
+    clear_private_params("/" + name)
+    tm_dir = os.path.join(nodes.folder, "pddl" if name == "tm" else f"pddl_{name}")
+    args = [f"_{k}:={v}" for k, v in {"workspace_dir": tm_dir, **(params or {})}.items()]
+    nodes.start(name, ["rosrun", "skiros2_task", "task_manager_node", f"__name:={name}", *args])
+    action = f"/{name}/task_plan"
+    client = actionlib.SimpleActionClient(action, msgs.AssignTaskAction)
+    if not wait_for(lambda: nodes.procs[name].alive() and client.wait_for_server(_duration(0.5)), 60.0):
+        raise RuntimeError(f"{action} did not appear:\n{nodes.output(name)[-4000:]}")
+    return client, tm_dir
+
+
+def start_system(master, folder, planner_timeout=30.0, tm_params=None):
+    """World model, skill manager test_robot and task manager; returns the Nodes (the action server is up)."""
     from skiros2_common.testing import clear_private_params
 
-    for name in ("/wm", MANAGER, "/tm"):
+    for name in ("/wm", MANAGER):
         clear_private_params(name)
     nodes = Nodes(master, folder)
     wm_dir = os.path.join(folder, "wm_workspace")
-    tm_dir = os.path.join(folder, "pddl")
     os.makedirs(wm_dir, exist_ok=True)
     try:
         nodes.start("wm", ["rosrun", "skiros2_world_model", "world_model_server_node", "__name:=wm",
@@ -66,13 +81,7 @@ def start_system(master, folder, planner_timeout=30.0):
                                    "_prefix:=skiros", "_verbose:=false",
                                    "_libraries_list:=[skiros2_compat_test_lib, skiros2_std_skills]",
                                    f"_skill_list:=[{', '.join(SKILLS)}]"], [MANAGER + "/command"])
-        nodes.start("tm", ["rosrun", "skiros2_task", "task_manager_node", "__name:=tm",
-                           f"_planner_timeout:={planner_timeout}", f"_workspace_dir:={tm_dir}"])
-        client = actionlib.SimpleActionClient(ACTION, msgs.AssignTaskAction)
-        from skiros2_common.testing import wait_for
-
-        if not wait_for(lambda: nodes.procs["tm"].alive() and client.wait_for_server(_duration(0.5)), 60.0):
-            raise RuntimeError(f"{ACTION} did not appear:\n{nodes.output('tm')[-4000:]}")
+        client, tm_dir = start_task_manager(nodes, "tm", {"planner_timeout": planner_timeout, **(tm_params or {})})
     except BaseException:
         nodes.stop()
         raise
@@ -128,5 +137,6 @@ def assign(client, goals, timeout=60.0):
 @pytest.fixture(scope="session")
 def tm_helpers():
     """The helpers of this folder (test modules cannot import conftest under --import-mode=importlib)."""
-    return types.SimpleNamespace(start_system=start_system, build_scene=build_scene, assign=assign,
+    return types.SimpleNamespace(start_system=start_system, start_task_manager=start_task_manager,
+                                 build_scene=build_scene, assign=assign,
                                  MANAGER=MANAGER, ACTION=ACTION)

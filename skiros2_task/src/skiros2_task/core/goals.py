@@ -14,6 +14,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from skiros2_task.core.budget import MAX_GOAL_DEPTH, MAX_GOAL_TEXT
+
 __all__ = ["Forall", "GoalError", "GoalFact", "parse_goals"]
 
 _TOKEN = re.compile(r"\(|\)|[^\s()]+")
@@ -48,32 +50,50 @@ def _split_parts(text):
         elif ch == ")":
             depth -= 1
             if depth < 0:
-                raise GoalError(f"goal '{text.strip()}': unbalanced ')'")
+                raise GoalError(f"goal '{_short(text.strip())}': unbalanced ')'")
         elif ch == "," and depth == 0:
             parts.append(text[start:i])
             start = i + 1
     if depth != 0:
-        raise GoalError(f"goal '{text.strip()}': unbalanced '(' (missing ')')")
+        raise GoalError(f"goal '{_short(text.strip())}': unbalanced '(' (missing ')')")
     parts.append(text[start:])
     return [p.strip() for p in parts if p.strip()]
 
 
 def _read(tokens, part):
-    """An s-expression (nested lists of words) from a token list consumed from the front."""
+    """The s-expression (nested lists of words) of a part's tokens; no recursion, so no depth limit of Python's.
+
+    Raises:
+        GoalError: unbalanced parentheses, text after the closing one, nesting deeper than ``MAX_GOAL_DEPTH``.
+    """
     if not tokens:
         raise GoalError(f"goal '{part}': unexpected end")
-    tok = tokens.pop(0)
-    if tok == "(":
-        out = []
-        while tokens and tokens[0] != ")":
-            out.append(_read(tokens, part))
-        if not tokens:
-            raise GoalError(f"goal '{part}': missing ')'")
-        tokens.pop(0)
-        return out
-    if tok == ")":
-        raise GoalError(f"goal '{part}': unexpected ')'")
-    return tok
+    if tokens[0] != "(":
+        if tokens[0] == ")":
+            raise GoalError(f"goal '{part}': unexpected ')'")
+        return tokens[0]
+    stack = [[]]
+    for i in range(1, len(tokens)):
+        tok = tokens[i]
+        if tok == "(":
+            if len(stack) >= MAX_GOAL_DEPTH:
+                raise GoalError(f"goal '{_short(part)}': nested deeper than {MAX_GOAL_DEPTH} parentheses")
+            stack.append([])
+        elif tok == ")":
+            done = stack.pop()
+            if not stack:
+                if i + 1 < len(tokens):
+                    raise GoalError(f"goal '{_short(part)}': text after the closing ')' (separate goals with ',')")
+                return done
+            stack[-1].append(done)
+        else:
+            stack[-1].append(tok)
+    raise GoalError(f"goal '{_short(part)}': missing ')'")
+
+
+def _short(text, limit=200):
+    """``text``, cut for an error message."""
+    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
 
 def _variables(spec, part):
@@ -139,24 +159,42 @@ def _goal(expr, part, bound):
     return (GoalFact(head, tuple(args)),)
 
 
-def parse_goals(goals) -> list:
+def _count_facts(goals):
+    """The facts of parsed goals before expansion (a forall body counts once)."""
+    n = 0
+    for g in goals:
+        n += _count_facts(g.body) if isinstance(g, Forall) else 1
+    return n
+
+
+def parse_goals(goals, budget=None) -> list:
     """The goals of a goal string (or a list of them) as :class:`GoalFact` and :class:`Forall` items.
+
+    Args:
+        goals: a goal text or a list of them.
+        budget: a :class:`skiros2_task.core.budget.Budget`; each parsed fact counts towards it.
 
     Raises:
         GoalError: malformed text (unbalanced parentheses, wrong arity, unsupported connective, unbound
-            variable), with the offending part in the message.
+            variable, more than ``MAX_GOAL_TEXT`` characters, nesting deeper than ``MAX_GOAL_DEPTH``), with the
+            offending part in the message.
+        BudgetExceeded, Cancelled: past the budget (see :mod:`skiros2_task.core.budget`).
     """
     texts = [goals] if isinstance(goals, str) else list(goals)
+    size = sum(len(t) for t in texts)
+    if size > MAX_GOAL_TEXT:
+        raise GoalError(f"the goal text has {size} characters, more than the limit of {MAX_GOAL_TEXT}")
     result = []
     for text in texts:
         for part in _split_parts(text):
+            label = _short(part)
             if not part.startswith("("):
-                raise GoalError(f"goal '{part}' is not a fact; write (predicate subject [object])")
-            tokens = _TOKEN.findall(part)
-            expr = _read(tokens, part)
-            if tokens:
-                raise GoalError(f"goal '{part}': text after the closing ')' (separate goals with ',')")
-            result.extend(_goal(expr, part, set()))
+                raise GoalError(f"goal '{label}' is not a fact; write (predicate subject [object])")
+            expr = _read(_TOKEN.findall(part), label)
+            parsed = _goal(expr, label, set())
+            if budget is not None:
+                budget.count(_count_facts(parsed), "goal facts")
+            result.extend(parsed)
     if not result:
         raise GoalError("no goal given")
     return result

@@ -40,10 +40,11 @@ def _complement_name(name, taken):
     return candidate
 
 
-def compile_negations(domain: Domain, problem: Problem) -> tuple[Domain, Problem, dict[str, str]]:
+def compile_negations(domain: Domain, problem: Problem, budget=None) -> tuple[Domain, Problem, dict[str, str]]:
     """A STRIPS domain and problem equivalent to ``domain``/``problem`` with negative preconditions and goals.
 
-    The inputs are not modified.
+    The inputs are not modified. ``budget`` (a :class:`skiros2_task.core.budget.Budget`) counts the complement
+    facts (the object tuples of a binary predicate grow with the square of the objects).
 
     Returns:
         (domain, problem, complements): ``complements`` maps each compiled predicate to its complement's name.
@@ -84,9 +85,15 @@ def compile_negations(domain: Domain, problem: Problem) -> tuple[Domain, Problem
     for name, c in complements.items():
         pred = domain.predicates[name]
         candidates = [[o for o, t in problem.objects.items() if domain.is_a(t, types)] for types in pred.arg_types]
-        tuples = dict.fromkeys(itertools.product(*candidates))
-        tuples.update(dict.fromkeys(lit.args for lit in problem.goal if lit.predicate == name))
-        init.extend(Literal(c, args) for args in tuples if (name, args) not in true_facts)
+        tuples = {}
+        for args in itertools.chain(itertools.product(*candidates),
+                                    (lit.args for lit in problem.goal if lit.predicate == name)):
+            if args in tuples or (name, args) in true_facts:
+                continue
+            tuples[args] = None
+            if budget is not None:
+                budget.count(1, "complement facts")
+        init.extend(Literal(c, args) for args in tuples)
     new_problem = replace(problem, objects=dict(problem.objects), init=init,
                           goal=[positive(lit) for lit in problem.goal])
     return new_domain, new_problem, complements

@@ -27,10 +27,12 @@ from dataclasses import dataclass, field
 from skiros2_task.core.pddl import NameMap, PddlError, domain_to_pddl, problem_to_pddl
 from skiros2_task.core.problem import PlanningTask
 
-__all__ = ["DEFAULT_MEMORY_LIMIT", "DEFAULT_TIMEOUT", "GroundAction", "PlanningError", "PyperplanPlanner"]
+__all__ = ["DEFAULT_MEMORY_LIMIT", "DEFAULT_PLANNER", "DEFAULT_TIMEOUT", "PLANNERS", "GroundAction", "PlanningError",
+           "PyperplanPlanner", "make_planner"]
 
 DEFAULT_TIMEOUT = 30.0
 DEFAULT_MEMORY_LIMIT = 2 * 1024 ** 3
+DEFAULT_PLANNER = "pyperplan"
 _WORKER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_pyperplan_worker.py")
 
 
@@ -81,12 +83,15 @@ class PyperplanPlanner:
         python: the interpreter of the child (default ``sys.executable``).
     """
 
+    name = "pyperplan"
+
     def __init__(self, timeout=DEFAULT_TIMEOUT, memory_limit=DEFAULT_MEMORY_LIMIT, directory=None, python=None):
         self.timeout = timeout
         self.memory_limit = int(memory_limit)
         self.directory = directory
         self.python = python or sys.executable
         self.last_stats = PlannerStats()
+        self.last_directory = None
         self._cancel = threading.Event()
 
     def cancel(self):
@@ -124,6 +129,7 @@ class PyperplanPlanner:
         """
         temporary = self.directory is None
         directory = tempfile.mkdtemp(prefix="skiros2_task_") if temporary else os.path.abspath(self.directory)
+        self.last_directory = None if temporary else directory
         stats = self.last_stats = PlannerStats()
         try:
             start = time.perf_counter()
@@ -222,3 +228,19 @@ class PyperplanPlanner:
         except (KeyError, IndexError) as e:
             raise PlanningError("error", f"The plan has a step that is not in the task: {tokens} ({e})",
                                 directory) from None
+
+
+PLANNERS = {"pyperplan": PyperplanPlanner}
+"""The planner back ends by name."""
+
+
+def make_planner(name=DEFAULT_PLANNER, **kwargs):
+    """The planner back end called ``name`` (``pyperplan``, ``fast-downward``), made with ``kwargs``.
+
+    Raises:
+        PlanningError: (reason ``planner``) an unknown name, or a back end that is not installed.
+    """
+    cls = PLANNERS.get(str(name).strip().lower())
+    if cls is None:
+        raise PlanningError("planner", f"Unknown planner '{name}'; the planners are: {', '.join(sorted(PLANNERS))}")
+    return cls(**kwargs)

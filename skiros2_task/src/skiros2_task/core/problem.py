@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from skiros2_common.core.conditions import AbstractConditionRelation
 from skiros2_common.core.params import ParamHandler, ParamTypes
 from skiros2_common.core.world_element import Element
+from skiros2_task.core.budget import Budget
 from skiros2_task.core.domain import PlanningDomain
 from skiros2_task.core.goals import Forall, GoalError, parse_goals
 from skiros2_task.core.negation import compile_negations
@@ -62,9 +63,10 @@ def _get_element(wmi, eid):
 
 
 class _ProblemBuilder:
-    def __init__(self, wmi, pdomain: PlanningDomain):
+    def __init__(self, wmi, pdomain: PlanningDomain, budget: Budget):
         self.wmi = wmi
         self.pdomain = pdomain
+        self.budget = budget
         self.elements: dict[str, Element] = {}
         self._subs: dict[str, set] = {}
 
@@ -106,16 +108,32 @@ class _ProblemBuilder:
                             "skiros:LargeBox-80")
         raise GoalError(f"goal {part}: no element '{token}' in the world model")
 
+    def domain_of(self, cls):
+        """The instances a forall variable of class ``cls`` ranges over."""
+        try:
+            return self.instances(cls)
+        except Exception as e:  # an unknown class
+            raise GoalError(f"goal forall over {cls}: {e}") from None
+
+    def expansion_size(self, goal):
+        """How many facts ``goal`` expands to (before duplicates are dropped)."""
+        if not isinstance(goal, Forall):
+            return 1
+        size = 1
+        for _var, cls in goal.variables:
+            size *= len(self.domain_of(cls))
+        return size * sum(self.expansion_size(g) for g in goal.body)
+
     def facts(self, goal, binding, out):
+        """Adds the ground literals of ``goal`` under ``binding`` to ``out`` (a dict used as an ordered set)."""
+        budget = self.budget
         if isinstance(goal, Forall):
-            domains = []
-            for _var, cls in goal.variables:
-                try:
-                    domains.append(self.instances(cls))
-                except Exception as e:  # an unknown class
-                    raise GoalError(f"goal forall over {cls}: {e}") from None
+            if not binding:  # the outermost forall: refuse at once what cannot fit
+                budget.allow(self.expansion_size(goal), "goal " + _forall_text(goal))
+            domains = [self.domain_of(cls) for _var, cls in goal.variables]
             names = [v for v, _ in goal.variables]
             for values in itertools.product(*domains):
+                budget.tick()
                 inner = dict(binding, **dict(zip(names, values, strict=True)))
                 for g in goal.body:
                     self.facts(g, inner, out)
@@ -128,10 +146,18 @@ class _ProblemBuilder:
         args = tuple(binding[a] if a.startswith("?") else self.object(a, part) for a in goal.args)
         lit = Literal(name, args, goal.positive)
         if lit not in out:
-            out.append(lit)
+            out[lit] = None
+            budget.count(1, "goal facts")
 
     def init(self, domain: Domain, objects):
-        init = []
+        budget = self.budget
+        init = {}
+
+        def add(lit):
+            if lit not in init:
+                init[lit] = None
+                budget.count(1, "initial facts")
+
         for name, source in self.pdomain.sources.items():
             pred = domain.predicates.get(name)
             if pred is None:
@@ -140,31 +166,35 @@ class _ProblemBuilder:
             if source.kind == "relation":
                 allowed = [set(c) for c in candidates]
                 for r in self.wmi.get_relations("", source.iri, ""):
+                    budget.tick()
                     s, d = r["src"], r["dst"]
                     if s in allowed[0] and d in allowed[1]:
-                        lit = Literal(name, (s, d))
-                        if lit not in init:
-                            init.append(lit)
+                        add(Literal(name, (s, d)))
             elif source.kind == "abstract_relation":
-                init.extend(self._abstract(name, source, candidates))
+                for lit in self._abstract(name, source, candidates):
+                    add(lit)
             elif source.kind == "has_skill":
                 robots = self.pdomain.skill_robots.get(source.value, set())
-                init.extend(Literal(name, (o,)) for o in candidates[0] if o in robots)
+                for o in candidates[0]:
+                    if o in robots:
+                        add(Literal(name, (o,)))
             else:
                 for o in candidates[0]:
+                    budget.tick()
                     e = self.elements[o]
                     if source.kind == "property_value":
                         holds = e.hasProperty(source.iri, source.value)
                     else:
                         holds = e.hasProperty(source.iri, not_none=True)
                     if holds:
-                        init.append(Literal(name, (o,)))
-        return init
+                        add(Literal(name, (o,)))
+        return list(init)
 
     def _abstract(self, name, source, candidates):
         cond = AbstractConditionRelation(name, source.iri, "Subject", "Object", True)
         cache, out = {}, []
         for s, d in itertools.product(*candidates):
+            self.budget.tick()
             key = (self.elements[s].type, self.elements[d].type)
             if key not in cache:
                 ph = ParamHandler()
@@ -176,7 +206,12 @@ class _ProblemBuilder:
         return out
 
 
-def generate_problem(wmi, pdomain: PlanningDomain, goals, name="p01") -> PlanningTask:
+def _forall_text(goal):
+    variables = " ".join(f"{v} - {cls}" for v, cls in goal.variables)
+    return f"(forall ({variables}) ...)"
+
+
+def generate_problem(wmi, pdomain: PlanningDomain, goals, name="p01", budget=None) -> PlanningTask:
     """The planning task for ``goals`` in the current world model.
 
     Args:
@@ -185,20 +220,31 @@ def generate_problem(wmi, pdomain: PlanningDomain, goals, name="p01") -> Plannin
         pdomain: :func:`skiros2_task.core.domain.generate_domain`'s result.
         goals: a goal string (or a list of them), see :mod:`skiros2_task.core.goals`.
         name: the problem name.
+        budget: the time, size and cancel bounds (:class:`skiros2_task.core.budget.Budget`; default: none).
 
     Raises:
         GoalError: a malformed goal, an unknown predicate or element, a template individual as goal object.
+        BudgetExceeded: the goal or the problem needs more time or facts than the budget allows.
+        Cancelled: the budget's cancel flag was set.
     """
-    parsed = parse_goals(goals)
-    builder = _ProblemBuilder(wmi, pdomain)
+    budget = budget if budget is not None else Budget.unlimited()
+    budget.enter("goal parsing")
+    parsed = parse_goals(goals, budget)
+    budget.facts = 0  # the parsed facts are counted again as they are grounded
+    builder = _ProblemBuilder(wmi, pdomain, budget)
+    budget.enter("reading the objects")
     for cls in pdomain.param_classes:
+        budget.check()
         builder.add_instances(cls)
-    goal = []
+    budget.enter("goal expansion")
+    goal = {}
     for g in parsed:
         builder.facts(g, {}, goal)
     objects = {eid: e.type for eid, e in builder.elements.items()}
     domain = pdomain.build(builder.sub_classes, set(objects.values()))
+    budget.enter("the initial state")
     init = builder.init(domain, objects)
-    problem = Problem(name, objects, init, goal)
-    domain, problem, complements = compile_negations(domain, problem)
+    problem = Problem(name, objects, init, list(goal))
+    budget.enter("compiling negative conditions")
+    domain, problem, complements = compile_negations(domain, problem, budget)
     return PlanningTask(domain, problem, builder.elements, complements, pdomain)

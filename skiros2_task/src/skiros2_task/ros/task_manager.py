@@ -10,7 +10,9 @@ plan as a skill tree; it executes nothing. Results (reference §6.4):
 - ``progress_code 2`` "No skills to execute.", *succeeded*: the goal already holds;
 - ``progress_code 3`` + the task JSON (``SkillHolder.toJson()``), *succeeded*.
 
-A cancel stops the planning (the planner's child process is killed) and the goal ends *preempted* (code 1).
+A cancel stops the planning at once in every phase (goal expansion and problem generation check it; the planner's
+child process is killed) and the goal ends *preempted* (code 1); a new goal preempts the running one the same way,
+so the next goal is always served. Feedback messages (code 0) name each phase as it starts.
 
 Parameters (private):
     ~planner_timeout (float, 30.0): seconds before the planner is stopped.
@@ -18,6 +20,10 @@ Parameters (private):
     ~workspace_dir (str, ``$ROS_HOME/skiros2_task``): where ``domain.pddl`` and ``p01.pddl`` are written; the
         last ones are kept there for debugging.
     ~agents_timeout (float, 5.0): seconds a goal waits for a first skill manager to be discovered.
+    ~problem_timeout (float, 10.0): seconds goal parsing, ``forall`` expansion and problem generation may take;
+        past it the goal fails with a message saying so.
+    ~problem_max_facts (int, 100000): facts (goal, initial state, complements) a problem may have; a goal that
+        needs more fails at once with a message saying so.
     ~verbose (bool, false): debug-level SkiROS2 log lines.
 """
 
@@ -25,25 +31,21 @@ from __future__ import annotations
 
 import os
 import threading
-import time
 
 import skiros2_common.tools.logger as log
-from skiros2_task.core.domain import DomainError, generate_domain
-from skiros2_task.core.goals import GoalError
-from skiros2_task.core.plan_to_task import TaskError, plan_to_task
-from skiros2_task.core.planner import DEFAULT_MEMORY_LIMIT, DEFAULT_TIMEOUT, PlanningError, PyperplanPlanner
-from skiros2_task.core.problem import generate_problem
+from skiros2_task.core.budget import DEFAULT_MAX_FACTS, DEFAULT_PROBLEM_TIMEOUT, Cancelled
+from skiros2_task.core.pipeline import CODE_FAILURE, CODE_NO_SKILLS, CODE_TASK, PlanningRequest
+from skiros2_task.core.planner import (
+    DEFAULT_MEMORY_LIMIT,
+    DEFAULT_PLANNER,
+    DEFAULT_TIMEOUT,
+    PlanningError,
+    make_planner,
+)
 
 __all__ = ["CODE_FAILURE", "CODE_NO_SKILLS", "CODE_TASK", "TaskManager", "main"]
 
 _TAG = "task_manager"
-CODE_FAILURE = 1
-CODE_NO_SKILLS = 2
-CODE_TASK = 3
-
-
-class _Cancelled(Exception):
-    """The goal was cancelled before or while planning."""
 
 
 def default_workspace():
@@ -62,10 +64,13 @@ class TaskManager:
         timeout, memory_limit: the planner's bounds.
         workspace: the folder of the PDDL files.
         agents_timeout: seconds to wait for a first skill manager.
+        problem_timeout, max_facts: the budget of goal parsing, expansion and problem generation.
+        planner: the planner back end (``pyperplan``, ``fast-downward``).
     """
 
     def __init__(self, wmi, sli, timeout=DEFAULT_TIMEOUT, memory_limit=DEFAULT_MEMORY_LIMIT, workspace=None,
-                 agents_timeout=5.0, action_name="~task_plan"):
+                 agents_timeout=5.0, action_name="~task_plan", problem_timeout=DEFAULT_PROBLEM_TIMEOUT,
+                 max_facts=DEFAULT_MAX_FACTS, planner=DEFAULT_PLANNER):
         import actionlib
 
         import skiros2_msgs.msg as msgs
@@ -75,39 +80,46 @@ class TaskManager:
         self._sli = sli
         self.timeout = float(timeout)
         self.memory_limit = int(memory_limit)
+        self.problem_timeout = float(problem_timeout)
+        self.max_facts = int(max_facts)
+        self.planner = planner
+        make_planner(planner)  # PlanningError now for an unknown or missing back end, not at the first goal
         self.workspace = os.path.abspath(workspace or default_workspace())
         self.agents_timeout = float(agents_timeout)
         self._logged_skips = set()
-        self._planner = None
+        self._request = None
         self._lock = threading.Lock()
-        self._cancelled = threading.Event()
+        self._stopping = False
         self._server = actionlib.SimpleActionServer(action_name, msgs.AssignTaskAction, execute_cb=self._execute,
                                                     auto_start=False)
         self._server.register_preempt_callback(self._on_preempt)
         self._server.start()
         import rospy
 
-        log.info(_TAG, f"task manager ready: action {rospy.resolve_name(action_name)}, planner timeout {self.timeout:g} s, "
-                       f"PDDL files in {self.workspace}")
+        log.info(_TAG, f"task manager ready: action {rospy.resolve_name(action_name)}, planner {self.planner} "
+                       f"(timeout {self.timeout:g} s), problem budget {self.problem_timeout:g} s and "
+                       f"{self.max_facts} facts, PDDL files in {self.workspace}")
 
     # --- action server --------------------------------------------------------------------------
     def _on_preempt(self, reason="cancel requested"):
         log.info(_TAG, f"{reason}: stopping the planning")
-        self._cancelled.set()
         with self._lock:
-            if self._planner is not None:
-                self._planner.cancel()
+            if self._request is not None:
+                self._request.cancel()
+
+    def _feedback(self, text):
+        log.debug(_TAG, text)
+        self._server.publish_feedback(self._msgs.AssignTaskFeedback(progress_code=0, progress_message=text))
 
     def _execute(self, goal):
-        self._cancelled.clear()
         author = goal.author or "unknown"
-        log.info(_TAG, f"goal received from {author}: {goal.goals}")
+        log.info(_TAG, f"goal received from {author}: {_short(goal.goals)}")
         result = self._msgs.AssignTaskResult()
         try:
             code, message = self.plan(goal.goals)
-        except _Cancelled:
-            result.progress_code, result.progress_message = CODE_FAILURE, "Planning preempted."
-            log.info(_TAG, f"goal {goal.goals!r} preempted")
+        except Cancelled as exc:
+            result.progress_code, result.progress_message = CODE_FAILURE, f"Planning preempted ({exc})."
+            log.info(_TAG, f"goal {_short(goal.goals)!r} preempted ({exc})")
             self._server.set_preempted(result, result.progress_message)
             return
         except Exception as exc:  # anything else: the goal fails with the reason, the node goes on
@@ -124,10 +136,6 @@ class TaskManager:
             self._server.set_succeeded(result)
 
     # --- planning -------------------------------------------------------------------------------
-    def _check_cancel(self):
-        if self._cancelled.is_set():
-            raise _Cancelled()
-
     def skills(self):
         """Skill label -> the SkillHolders of that label on the active skill managers."""
         skills = {}
@@ -137,71 +145,54 @@ class TaskManager:
         return skills
 
     def plan(self, goals):
-        """Plans ``goals``; returns ``(progress_code, message)`` (raises ``_Cancelled`` on a cancel)."""
+        """Plans ``goals``; returns ``(progress_code, message)`` (raises ``Cancelled`` on a cancel)."""
         if not self._sli.has_active_agents() and not self._sli.wait_for_agents(self.agents_timeout):
             msg = (f"Planning failed: no skill manager is active (none discovered within {self.agents_timeout:g} "
                    "s); start a skill manager with the skills to plan with")
             log.warn(_TAG, msg)
             return CODE_FAILURE, msg
-        skills = self.skills()
-        self._check_cancel()
-        try:
-            pdomain = generate_domain(self._wmi)
-        except DomainError as exc:
-            msg = f"Planning failed: the domain cannot be generated from the world model: {exc}"
-            log.error(_TAG, msg)
-            return CODE_FAILURE, msg
-        for s in pdomain.skipped:
-            text = str(s)
-            if text not in self._logged_skips:
-                self._logged_skips.add(text)
-                log.info(_TAG, f"not used for planning: {text}")
-        self._check_cancel()
-        try:
-            task = generate_problem(self._wmi, pdomain, goals)
-        except GoalError as exc:
-            msg = f"Planning failed: invalid goal {goals!r}: {exc}"
-            log.warn(_TAG, msg)
-            return CODE_FAILURE, msg
-        planner = PyperplanPlanner(timeout=self.timeout, memory_limit=self.memory_limit, directory=self.workspace)
+        request = PlanningRequest(self._wmi, self.skills(), goals, planner=self.planner, timeout=self.timeout,
+                                  memory_limit=self.memory_limit, problem_timeout=self.problem_timeout,
+                                  max_facts=self.max_facts, directory=self.workspace, on_phase=self._feedback)
         with self._lock:
-            self._planner = planner
-        if self._cancelled.is_set():
-            planner.cancel()
-        start = time.monotonic()
+            if self._stopping or self._server.is_preempt_requested():
+                request.cancel()
+            self._request = request
         try:
-            steps = planner.plan(task)
-        except PlanningError as exc:
-            if exc.reason == "cancelled":
-                raise _Cancelled() from None
-            msg = f"Planning failed ({exc.reason}) for goal {goals!r}: {exc}"
-            log.warn(_TAG, msg)
-            return CODE_FAILURE, msg
+            outcome = request.run()
         finally:
             with self._lock:
-                self._planner = None
-        elapsed = time.monotonic() - start
-        log.info(_TAG, f"PDDL files of the last goal: {self.workspace}/domain.pddl, "
-                       f"{self.workspace}/{task.problem.name}.pddl")
-        if not steps:
-            log.info(_TAG, f"goal {goals!r} already holds: no skills to execute ({elapsed:.2f} s)")
-            return CODE_NO_SKILLS, "No skills to execute."
-        try:
-            tree, text = plan_to_task(steps, task, skills)
-        except TaskError as exc:
-            msg = f"Planning failed: the plan cannot become a task: {exc}"
-            log.error(_TAG, msg)
-            return CODE_FAILURE, msg
-        log.info(_TAG, f"plan found with {len(steps)} steps in {elapsed:.2f} s: "
-                       + " ".join(str(s) for s in steps))
-        return CODE_TASK, text
+                self._request = None
+        if outcome.pdomain is not None:
+            for s in outcome.pdomain.skipped:
+                text = str(s)
+                if text not in self._logged_skips:
+                    self._logged_skips.add(text)
+                    log.info(_TAG, f"not used for planning: {text}")
+        if outcome.task is not None and outcome.directory:
+            log.info(_TAG, f"PDDL files of the last goal: {outcome.directory}/domain.pddl, "
+                           f"{outcome.directory}/{outcome.task.problem.name}.pddl")
+        planning = outcome.times.get("planning", 0.0)
+        if outcome.code == CODE_FAILURE:
+            log.warn(_TAG, outcome.message)
+        elif outcome.code == CODE_NO_SKILLS:
+            log.info(_TAG, f"goal {_short(goals)!r} already holds: no skills to execute ({planning:.2f} s)")
+        else:
+            log.info(_TAG, f"plan found with {len(outcome.steps)} steps in {planning:.2f} s: "
+                           + " ".join(str(s) for s in outcome.steps))
+        return outcome.code, outcome.message
 
     def shutdown(self):
         """Stops a running planning (the node is shutting down)."""
-        self._cancelled.set()
         with self._lock:
-            if self._planner is not None:
-                self._planner.cancel()
+            self._stopping = True
+            if self._request is not None:
+                self._request.cancel()
+
+
+def _short(text, limit=300):
+    text = str(text)
+    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
 
 def main(argv=None):
@@ -222,10 +213,13 @@ def main(argv=None):
                                   timeout=rospy.get_param("~planner_timeout", DEFAULT_TIMEOUT),
                                   memory_limit=rospy.get_param("~planner_memory_limit", DEFAULT_MEMORY_LIMIT),
                                   workspace=rospy.get_param("~workspace_dir", "") or None,
-                                  agents_timeout=rospy.get_param("~agents_timeout", 5.0))
+                                  agents_timeout=rospy.get_param("~agents_timeout", 5.0),
+                                  problem_timeout=rospy.get_param("~problem_timeout", DEFAULT_PROBLEM_TIMEOUT),
+                                  max_facts=rospy.get_param("~problem_max_facts", DEFAULT_MAX_FACTS),
+                                  planner=rospy.get_param("~planner", DEFAULT_PLANNER))
 
         def shutdown(self):
             self.tm.shutdown()
             self.sli.shutdown()
 
-    return run_node("tm", _Node, argv, expected=(WmException,), tag=_TAG)
+    return run_node("tm", _Node, argv, expected=(WmException, PlanningError), tag=_TAG)
