@@ -15,5 +15,7 @@
   <exec_depend>skiros2_world_model</exec_depend>
   <exec_depend>skiros2_skill</exec_depend>
   <exec_depend>python3-pyperplan-pip</exec_depend>
+  <exec_depend>rospkg</exec_depend>
+  <test_depend>skiros2_common</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

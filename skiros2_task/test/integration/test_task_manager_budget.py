@@ -46,7 +46,7 @@ def _thousands_of_facts(scene, n):
 def _assert_served(client, scene, tm_helpers):
     """The task manager answers the next goal (the goal holds: code 2)."""
     state, result = tm_helpers.assign(client, _true_goal(scene), timeout=60.0)
-    assert (result.progress_code, result.progress_message) == (2, "No skills to execute."), result
+    assert result.progress_code == 2 and result.progress_message.startswith("No skills to execute."), result
 
 
 @pytest.mark.parametrize("goal, message", [

@@ -46,18 +46,46 @@ def test_a_goal_gets_a_task_naming_the_planned_skills_and_elements(system, scene
     assert pick.manager.lstrip("/") == "test_robot"
     out = system.output("tm")
     assert "plan found with 2 steps" in out, out[-3000:]
-    assert "domain.pddl" in out and system.tm_dir in out, out[-3000:]
+    assert "request files: " + system.tm_dir in out, out[-3000:]
 
 
-def test_the_last_pddl_files_are_kept_in_the_workspace_dir(system, scene, tm_helpers):
+def _request_dir(result):
+    import json
+    import re
+
+    if result.progress_code == 3:
+        return json.loads(result.progress_message)["request_dir"]
+    found = re.search(r"\(request files in (.+)\)$", result.progress_message)
+    assert found, result.progress_message
+    return found.group(1)
+
+
+def test_each_request_is_saved_under_the_workspace_with_its_path_in_the_result(system, scene, tm_helpers):
     import os
 
-    tm_helpers.assign(system.client, f"(skiros:contain {scene.target_box.id} {scene.products[0].id})")
-    for name in ("domain.pddl", "p01.pddl"):
-        path = os.path.join(system.tm_dir, name)
-        assert os.path.isfile(path), os.listdir(system.tm_dir)
-    with open(os.path.join(system.tm_dir, "domain.pddl")) as f:
+    goals = {"plan": f"(skiros:contain {scene.target_box.id} {scene.products[0].id})",
+             "holds": f"(skiros:contain {scene.start_box.id} {scene.products[0].id})",
+             "unsolvable": f"(not (skiros:hasA {scene.arm.id} {scene.gripper.id}))",
+             "malformed": "(skiros:contain a"}
+    folders = {}
+    for what, goal in goals.items():
+        _state, result = tm_helpers.assign(system.client, goal)
+        folders[what] = folder = _request_dir(result)
+        assert os.path.dirname(folder) == os.path.join(system.tm_dir, "requests"), folder
+        with open(os.path.join(folder, "goal.txt")) as f:
+            assert f.readline().strip() == goal
+    assert len(set(folders.values())) == len(goals)  # one folder per request
+    with open(os.path.join(folders["plan"], "domain.pddl")) as f:
         assert "(:action pick_fake" in f.read()
+    with open(os.path.join(folders["plan"], "plan.txt")) as f:
+        assert [line.split()[0] for line in f] == ["(pick_fake", "(place_fake"]
+    assert os.path.isfile(os.path.join(folders["holds"], "p01.pddl"))
+    with open(os.path.join(folders["unsolvable"], "result.txt")) as f:
+        assert f.read().startswith("failed (unsolvable)")
+    with open(os.path.join(folders["malformed"], "result.txt")) as f:
+        assert f.read().startswith("failed (goal)")
+    assert not os.path.exists(os.path.join(folders["malformed"], "domain.pddl"))
+    assert os.path.realpath(os.path.join(system.tm_dir, "latest")) == folders["malformed"]
 
 
 @pytest.mark.parametrize("make_goal, reason", [
@@ -87,7 +115,7 @@ def test_d_a_goal_already_true_has_no_skills_to_execute(system, scene, tm_helper
     goal = f"(skiros:contain {scene.start_box.id} {scene.products[0].id})"
     state, result = tm_helpers.assign(system.client, goal)
     assert state == GoalStatus.SUCCEEDED
-    assert (result.progress_code, result.progress_message) == (2, "No skills to execute.")
+    assert result.progress_code == 2 and result.progress_message.startswith("No skills to execute. (request files in ")
 
 
 def test_task_manager_interface_plan_and_wait(system, scene):

@@ -17,8 +17,11 @@ so the next goal is always served. Feedback messages (code 0) name each phase as
 Parameters (private):
     ~planner_timeout (float, 30.0): seconds before the planner is stopped.
     ~planner_memory_limit (int, 2 GiB): the planner child's address-space cap in bytes (0: none).
-    ~workspace_dir (str, ``$ROS_HOME/skiros2_task``): where ``domain.pddl`` and ``p01.pddl`` are written; the
-        last ones are kept there for debugging.
+    ~workspace_dir (str, ``$ROS_HOME/skiros2_task``): each request gets a folder ``requests/<time>-<pid>-<n>``
+        there (``goal.txt``, ``domain.pddl``, ``p01.pddl``, ``plan.txt`` or ``result.txt``; ``latest`` points to
+        the newest); the result names it: code 1 and 2 messages end with ``(request files in DIR)``, the task
+        JSON of code 3 has the key ``request_dir``.
+    ~keep_requests (int, 100): request folders kept (the newest; 0: all).
     ~agents_timeout (float, 5.0): seconds a goal waits for a first skill manager to be discovered.
     ~problem_timeout (float, 10.0): seconds goal parsing, ``forall`` expansion and problem generation may take;
         past it the goal fails with a message saying so.
@@ -42,6 +45,7 @@ from skiros2_task.core.planner import (
     PlanningError,
     make_planner,
 )
+from skiros2_task.core.requests import DEFAULT_KEEP, RequestStore
 
 __all__ = ["CODE_FAILURE", "CODE_NO_SKILLS", "CODE_TASK", "TaskManager", "main"]
 
@@ -62,7 +66,8 @@ class TaskManager:
         wmi: a WorldModelInterface.
         sli: a SkillLayerInterface (the skill managers and their skills).
         timeout, memory_limit: the planner's bounds.
-        workspace: the folder of the PDDL files.
+        workspace: the folder of the request folders (see ``RequestStore``).
+        keep_requests: how many request folders are kept.
         agents_timeout: seconds to wait for a first skill manager.
         problem_timeout, max_facts: the budget of goal parsing, expansion and problem generation.
         planner: the planner back end (``pyperplan``, ``fast-downward``).
@@ -70,7 +75,7 @@ class TaskManager:
 
     def __init__(self, wmi, sli, timeout=DEFAULT_TIMEOUT, memory_limit=DEFAULT_MEMORY_LIMIT, workspace=None,
                  agents_timeout=5.0, action_name="~task_plan", problem_timeout=DEFAULT_PROBLEM_TIMEOUT,
-                 max_facts=DEFAULT_MAX_FACTS, planner=DEFAULT_PLANNER):
+                 max_facts=DEFAULT_MAX_FACTS, planner=DEFAULT_PLANNER, keep_requests=DEFAULT_KEEP):
         import actionlib
 
         import skiros2_msgs.msg as msgs
@@ -85,6 +90,7 @@ class TaskManager:
         self.planner = planner
         make_planner(planner)  # PlanningError now for an unknown or missing back end, not at the first goal
         self.workspace = os.path.abspath(workspace or default_workspace())
+        self.store = RequestStore(self.workspace, keep_requests)
         self.agents_timeout = float(agents_timeout)
         self._logged_skips = set()
         self._request = None
@@ -116,7 +122,7 @@ class TaskManager:
         log.info(_TAG, f"goal received from {author}: {_short(goal.goals)}")
         result = self._msgs.AssignTaskResult()
         try:
-            code, message = self.plan(goal.goals)
+            code, message = self.plan(goal.goals, author)
         except Cancelled as exc:
             result.progress_code, result.progress_message = CODE_FAILURE, f"Planning preempted ({exc})."
             log.info(_TAG, f"goal {_short(goal.goals)!r} preempted ({exc})")
@@ -144,16 +150,18 @@ class TaskManager:
                 skills.setdefault(label, []).append(holder)
         return skills
 
-    def plan(self, goals):
+    def plan(self, goals, author=""):
         """Plans ``goals``; returns ``(progress_code, message)`` (raises ``Cancelled`` on a cancel)."""
         if not self._sli.has_active_agents() and not self._sli.wait_for_agents(self.agents_timeout):
             msg = (f"Planning failed: no skill manager is active (none discovered within {self.agents_timeout:g} "
                    "s); start a skill manager with the skills to plan with")
             log.warn(_TAG, msg)
             return CODE_FAILURE, msg
+        folder = self.store.new(goals, author)
+        self._feedback(f"request files in {folder}")
         request = PlanningRequest(self._wmi, self.skills(), goals, planner=self.planner, timeout=self.timeout,
                                   memory_limit=self.memory_limit, problem_timeout=self.problem_timeout,
-                                  max_facts=self.max_facts, directory=self.workspace, on_phase=self._feedback)
+                                  max_facts=self.max_facts, directory=folder, on_phase=self._feedback)
         with self._lock:
             if self._stopping or self._server.is_preempt_requested():
                 request.cancel()
@@ -169,9 +177,8 @@ class TaskManager:
                 if text not in self._logged_skips:
                     self._logged_skips.add(text)
                     log.info(_TAG, f"not used for planning: {text}")
-        if outcome.task is not None and outcome.directory:
-            log.info(_TAG, f"PDDL files of the last goal: {outcome.directory}/domain.pddl, "
-                           f"{outcome.directory}/{outcome.task.problem.name}.pddl")
+        self.store.finish(folder, outcome)
+        log.info(_TAG, f"request files: {folder}")
         planning = outcome.times.get("planning", 0.0)
         if outcome.code == CODE_FAILURE:
             log.warn(_TAG, outcome.message)
@@ -180,7 +187,7 @@ class TaskManager:
         else:
             log.info(_TAG, f"plan found with {len(outcome.steps)} steps in {planning:.2f} s: "
                            + " ".join(str(s) for s in outcome.steps))
-        return outcome.code, outcome.message
+        return outcome.code, self.store.result_message(outcome, folder)
 
     def shutdown(self):
         """Stops a running planning (the node is shutting down)."""
@@ -216,7 +223,8 @@ def main(argv=None):
                                   agents_timeout=rospy.get_param("~agents_timeout", 5.0),
                                   problem_timeout=rospy.get_param("~problem_timeout", DEFAULT_PROBLEM_TIMEOUT),
                                   max_facts=rospy.get_param("~problem_max_facts", DEFAULT_MAX_FACTS),
-                                  planner=rospy.get_param("~planner", DEFAULT_PLANNER))
+                                  planner=rospy.get_param("~planner", DEFAULT_PLANNER),
+                                  keep_requests=rospy.get_param("~keep_requests", DEFAULT_KEEP))
 
         def shutdown(self):
             self.tm.shutdown()
