@@ -85,7 +85,8 @@ def test_plugin_loader_finds_every_implementation():
     names = set(out.stdout.split())
     assert names == {"Wait", "wait", "Counter", "counter", "WmSetRelation", "wm_set_relation", "WmSetProperties",
                      "wm_set_properties", "WmMoveObject", "wm_move_object", "wm_move_and_transform_object",
-                     "TaskPlan", "task_plan", "ActionCounter", "action_counter"}, out.stderr
+                     "TaskPlan", "task_plan", "TaskPlanStep", "task_plan_step", "ActionCounter",
+                     "action_counter"}, out.stderr
 
 
 # --- wait ------------------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(HERE)))
 COMPAT_LIB = os.path.join(ROOT, "skiros2_skill", "test", "lib")
+TASK_TEST_LIB = os.path.join(ROOT, "skiros2_task", "test", "lib")
 MANAGER = "/test_robot"
 SKILLS = ["pick_fake", "place_fake", "wait", "wm_move_object", "task_plan"]
 ACTION = "/tm/task_plan"
@@ -18,7 +19,7 @@ ACTION = "/tm/task_plan"
 
 def _env(master):
     env = dict(master.env)
-    env["PYTHONPATH"] = COMPAT_LIB + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPATH"] = os.pathsep.join([COMPAT_LIB, TASK_TEST_LIB, env.get("PYTHONPATH", "")])
     return env
 
 
@@ -137,6 +138,6 @@ def assign(client, goals, timeout=60.0):
 @pytest.fixture(scope="session")
 def tm_helpers():
     """The helpers of this folder (test modules cannot import conftest under --import-mode=importlib)."""
-    return types.SimpleNamespace(start_system=start_system, start_task_manager=start_task_manager,
+    return types.SimpleNamespace(Nodes=Nodes, start_system=start_system, start_task_manager=start_task_manager,
                                  build_scene=build_scene, assign=assign,
                                  MANAGER=MANAGER, ACTION=ACTION)

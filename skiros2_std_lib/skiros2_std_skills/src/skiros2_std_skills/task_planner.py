@@ -6,24 +6,40 @@ and steps "Planning..." until the answer arrives:
 
 - code 1 (planning failed): fails with the task manager's message, code -101;
 - code 2 (nothing to do): succeeds with the message;
-- code 3 (a plan): adds one child per planned skill (parameters as planned) under a SerialStar and then
-  follows its children: it succeeds when they all do.
+- code 3 (a plan): adds one child per planned step and follows them; it succeeds when they all do.
 
-Preempted while planning, it cancels the planning and fails with code -100. The subtree is rebuilt at every
-start (``expand_on_start``). The skill manager needs the planned skills loaded (they are looked up by type and
-implementation label).
+**Several robots.** A step of this skill manager's robot is a child running the planned skill here; a step the
+plan gives to another robot is a ``task_plan_step`` child that starts the skill on that robot's skill manager
+(its ``skiros:SkillMgr``), follows it over the manager's ROS interface (its progress is the child's progress
+message) and preempts it when stopped (``skiros2_task.ros.remote_steps``). A plan of one robot runs as a
+sequence (SerialStar); otherwise the children run under ``PlanOrder`` (``|plan|``): each step starts once the
+earlier steps it depends on have succeeded (the previous step of its robot, the earlier steps of other robots
+that share an element with it), so independent steps of different robots run at the same time.
+
+**Re-planning.** When a step fails (its execution, or its preconditions at its start), ``task_plan`` asks the task
+manager again -- it plans from the world model as it is now -- and goes on with the new plan, at most ``Replans``
+times (default 3); then it fails with the last step's failure and says how many plans were tried. Each new plan
+is shown in the progress messages. A stop does not re-plan: preempting ``task_plan`` stops its children (remote
+steps included) and it fails with code -100; a remote step stopped on its own manager fails ``task_plan``
+without re-planning (code -102).
+
+The subtree is rebuilt at every start (``expand_on_start``). The skill managers need the planned skills loaded
+(they are looked up by type and implementation label).
 """
 
-from skiros2_common.core.abstract_skill import SkillDescription
+from skiros2_common.core.abstract_skill import SkillDescription, State
 from skiros2_common.core.params import ParamTypes
+from skiros2_common.core.primitive import PrimitiveBase
 from skiros2_skill.core import processors
 from skiros2_skill.core.skill import SerialStar, SkillBase
 
-__all__ = ["TaskPlan", "task_plan"]
+__all__ = ["TaskPlan", "TaskPlanStep", "task_plan", "task_plan_step"]
 
 CODE_NO_TASK_MANAGER = -101
 CODE_PLANNING_FAILED = -101
 CODE_PREEMPTED = -100
+CODE_REMOTE_STOPPED = -102
+DEFAULT_REPLANS = 3
 
 
 class TaskPlan(SkillDescription):
@@ -31,10 +47,48 @@ class TaskPlan(SkillDescription):
 
     def createDescription(self):
         self.addParam("Goal", str, ParamTypes.Required, description="PDDL goal, e.g. (skiros:contain a b)")
+        self.addParam("Replans", DEFAULT_REPLANS, ParamTypes.Optional,
+                      description="how many times to plan again after a failed step")
+
+
+class TaskPlanStep(SkillDescription):
+    """A planned skill run on another robot's skill manager (a child that ``task_plan`` adds by itself)."""
+
+    def createDescription(self):
+        self.addParam("Manager", str, ParamTypes.Required, description="the skill manager, e.g. /robot_b")
+        self.addParam("Skill", str, ParamTypes.Required, description="the planned skill (SkillHolder JSON)")
+        self.addParam("Step", "", ParamTypes.Optional, description="the step as text, for the progress")
+
+
+def _manager_of(robot):
+    if robot is not None and robot.hasProperty("skiros:SkillMgr", not_none=True):
+        return "/" + str(robot.getProperty("skiros:SkillMgr").value).lstrip("/")
+    return None
+
+
+def _element_ids(holder):
+    return {v.id for p in holder.ph.getParamMap().values() if p.values for v in p.values if getattr(v, "id", "")}
+
+
+def _step_text(holder):
+    args = ", ".join(f"{k}={getattr(p.values[0], 'id', p.values[0]) or getattr(p.values[0], 'type', '')}"
+                     for k, p in holder.ph.getParamMap().items() if p.values and k != "Robot")
+    return f"{holder.name}({args})"
+
+
+def _deepest_failure(node):
+    """(label, message, code) of the deepest failed node with a negative code under ``node`` (itself included;
+    a preempted node keeps its last, non-negative code)."""
+    for child in node.children:
+        if child.state == State.Failure:
+            found = _deepest_failure(child)
+            if found[2] < 0:
+                return found
+    return node.label, node.progress_msg, node.progress_code
 
 
 class task_plan(SkillBase):
-    """Plans ``Goal`` with the task manager, then executes the plan as its children (SerialStar)."""
+    """Plans ``Goal`` with the task manager, then executes the plan as its children; re-plans after a failure."""
 
     def createDescription(self):
         self.setDescription(TaskPlan(), self.__class__.__name__)
@@ -42,21 +96,31 @@ class task_plan(SkillBase):
         self._tm = None
         self._node = None
         self._result = None
-        self._planned = False
+        self._executing = False
+        self._plans = 0
+        self._last_failure = None
 
     def expand(self, skill):
-        """Keeps the node (the plan's skills become its children once planned); its processor is SerialStar."""
+        """Keeps the node (the plan's steps become its children once planned)."""
         self._node = skill
         skill.setProcessor(SerialStar())
+
+    # --- planning -------------------------------------------------------------------------------
+    def _request_plan(self):
+        self._result = None
+        self._executing = False
+        return self._tm.plan(self.params["Goal"].value, done_cb=self._on_done)
 
     def onStart(self):
         from skiros2_task.ros.task_manager_interface import TaskManagerInterface
 
-        self._result = None
-        self._planned = False
+        self._plans = 0
+        self._last_failure = None
+        replans = self.params["Replans"].value if self.params.hasParam("Replans") else DEFAULT_REPLANS
+        self._replans = max(0, int(replans if replans is not None else DEFAULT_REPLANS))
         if self._tm is None:
             self._tm = TaskManagerInterface(author=self.label)
-        if not self._tm.plan(self.params["Goal"].value, done_cb=self._on_done):
+        if not self._request_plan():
             return self.startError("The task manager (/tm/task_plan) is not available: start it "
                                    "(roslaunch skiros2 task_mgr.launch, or skiros.launch task_mgr_on:=true)",
                                    CODE_NO_TASK_MANAGER)
@@ -69,14 +133,19 @@ class task_plan(SkillBase):
             self._result = (result.progress_code, result.progress_message)
 
     def execute(self):
-        if self._planned:
-            return None  # follow the planned children
+        if self._executing:
+            return self._after_steps()
         if self._result is None:
-            return self.step("Planning...")
+            return self.step("Planning..." if not self._plans else f"Planning again (plan {self._plans + 1})...")
         code, message = self._result
         if code == 2:
-            return self.success(message)
+            return self.success(message if not self._plans else f"Goal reached after {self._plans} plan(s) "
+                                                                 f"({message})")
         if code != 3:
+            if self._last_failure is not None:
+                label, text, fcode = self._last_failure
+                return self.fail(f"{label} failed: {text}; planning again failed too: {message} "
+                                 f"({self._plans} plan(s) tried)", fcode or CODE_PLANNING_FAILED)
             return self.fail(message or "Planning failed.", CODE_PLANNING_FAILED)
         from skiros2_skill.ros.utils import DeserializationError, deserialize_skill
 
@@ -84,27 +153,108 @@ class task_plan(SkillBase):
             task = deserialize_skill(message)
         except DeserializationError as exc:
             return self.fail(f"The task manager's plan cannot be read: {exc}", CODE_PLANNING_FAILED)
-        self._node.setProcessor(SerialStar())
-        lines = []
-        self._add_children(self._node, task.children, lines, 0)
-        self._planned = True
-        return self.step("Executing the plan:\n" + "\n".join(lines))
+        lines = self._build(task.children)
+        self._plans += 1
+        self._executing = True
+        head = "Executing the plan" if self._plans == 1 else f"Executing plan {self._plans} (re-planned)"
+        return self.step(f"{head}:\n" + "\n".join(lines))
 
-    def _add_children(self, node, children, lines, depth):
+    def _build(self, children):
+        """The plan's steps as children of the node: local skills, or task_plan_step for other robots."""
+        from skiros2_task.core.schedule import PlanOrder, is_sequential, step_dependencies
+
+        node = self._node
+        node.clearChildren()
+        mine = _manager_of(self.params["Robot"].value if self.params.hasParam("Robot") else None)
+        steps, lines = [], []
+        for holder in children:
+            manager = "/" + str(holder.manager).lstrip("/") if holder.manager else mine
+            text = _step_text(holder)
+            if holder.type == "Processor":
+                child = self.getNode(getattr(processors, holder.name)())
+                self._add_nested(child, holder.children)
+            elif manager is None or manager == mine:
+                child = self.skill(holder.type, holder.name)
+                child.specifyParamsDefault(holder.ph)
+            else:
+                child = self.skill("TaskPlanStep", "task_plan_step",
+                                   specify={"Manager": manager, "Skill": holder.toJson(), "Step": text})
+                text += f" on {manager}"
+            node.addChild(child)
+            steps.append((manager, _element_ids(holder)))
+            lines.append(text)
+        deps = step_dependencies(steps)
+        node.setProcessor(SerialStar() if is_sequential(deps) else PlanOrder(deps))
+        if not is_sequential(deps):
+            lines = [f"{line}{'  after ' + ', '.join(str(j + 1) for j in d) if d else ''}"
+                     for line, d in zip(lines, deps, strict=True)]
+        return [f"{i}. {line}" for i, line in enumerate(lines, 1)]
+
+    def _add_nested(self, node, children):
         for holder in children:
             if holder.type == "Processor":
                 child = self.getNode(getattr(processors, holder.name)())
+                self._add_nested(child, holder.children)
             else:
                 child = self.skill(holder.type, holder.name)
                 child.specifyParamsDefault(holder.ph)
             node.addChild(child)
-            args = ", ".join(f"{k}={getattr(p.values[0], 'id', p.values[0])}"
-                             for k, p in holder.ph.getParamMap().items() if p.values and k != "Robot")
-            lines.append(f"{'  ' * depth}{holder.name}({args})")
-            self._add_children(child, holder.children, lines, depth + 1)
+
+    # --- after the steps ------------------------------------------------------------------------
+    def _after_steps(self):
+        if self._state == State.Success:
+            return self.success("Goal reached" if self._plans == 1 else f"Goal reached after {self._plans} plans")
+        failures = [_deepest_failure(c) for c in self._node.children if c.state == State.Failure]
+        real = [f for f in failures if f[2] < 0 and f[2] != CODE_PREEMPTED]  # not a sibling stopped because of it
+        label, text, code = (real or failures or [("a step", "failed", -1)])[0]
+        if code == CODE_REMOTE_STOPPED:
+            return self.fail(f"{label}: {text} (stopped on its manager: not re-planned)", CODE_REMOTE_STOPPED)
+        if self._plans > self._replans:
+            return self.fail(f"{label} failed: {text} ({self._plans} plans tried, Replans={self._replans})",
+                             code or -1)
+        self._last_failure = (label, text, code)
+        self._node.clearChildren()  # the failed plan must not run again while the new one is planned
+        if not self._request_plan():
+            return self.fail(f"{label} failed: {text}; the task manager is not available to plan again",
+                             code or -1)
+        return self.step(f"{label} failed: {text}; planning again from the world model as it is now "
+                         f"(plan {self._plans + 1} of at most {self._replans + 1})")
 
     def onPreempt(self):
-        if not self._planned and self._tm is not None:
+        if not self._executing and self._tm is not None:
             self._tm.preempt()
             return self.fail("Planning preempted.", CODE_PREEMPTED)
         return self.fail("Preempted.", CODE_PREEMPTED)
+
+
+class task_plan_step(PrimitiveBase):
+    """Runs ``Skill`` on the skill manager ``Manager`` and follows it (see the module documentation)."""
+
+    def createDescription(self):
+        self.setDescription(TaskPlanStep(), self.__class__.__name__)
+        self._remote = None
+
+    def onStart(self):
+        from skiros2_skill.ros.utils import DeserializationError, deserialize_skill
+        from skiros2_task.ros.remote_steps import RemoteStep
+
+        try:
+            holder = deserialize_skill(self.params["Skill"].value)
+        except DeserializationError as exc:
+            return self.startError(f"The planned skill cannot be read: {exc}", CODE_PLANNING_FAILED)
+        self._remote = RemoteStep(self.params["Manager"].value, holder, author="task_plan")
+        self._remote.start()
+        return True
+
+    def execute(self):
+        status = self._remote.poll()
+        if status.state == "success":
+            return self.success(status.message)
+        if status.state == "failure":
+            return self.fail(status.message, CODE_REMOTE_STOPPED if status.stopped else (status.code or -1))
+        return self.step(status.message)
+
+    def onPreempt(self):
+        if self._remote is not None:
+            self._remote.stop()
+        return self.fail("Stopped (the remote task is preempted).", CODE_PREEMPTED)
