@@ -180,3 +180,16 @@ def test_re_planning_is_bounded_and_the_failure_says_how_many_plans_were_tried(s
     assert end.state == end.FAILURE
     last = run.plan_messages()[-1]
     assert "slipped out of the gripper" in last and "1 plans tried, Replans=0" in last, last
+
+
+def test_an_abstract_goal_is_planned_with_the_template_and_grounded_when_the_step_runs(system, managers):
+    wmi, a = system.wmi, system.a
+    box, target = (robot_cells.add_location(wmi, f"abs_{n}", a) for n in ("box", "target"))
+    parts = [robot_cells.add_part(wmi, f"abs_part{i}", box, template="skiros:starter") for i in range(2)]
+    run = Run(managers, f"(skiros:contain {target.id} skiros:starter)")
+    end = run.wait()
+    assert end.state == end.SUCCESS, (end.progress_message, run.plan_messages()[-3:])
+    plan = next(m for m in run.plan_messages() if m.startswith("Executing the plan"))
+    assert "Part=skiros:Starter" in plan, plan  # the planned step names the kind, not an element
+    placed = [p for p in parts if wmi.get_relations(target.id, "skiros:contain", p.id)]
+    assert len(placed) == 1, "one starter of the template's kind is in the target"

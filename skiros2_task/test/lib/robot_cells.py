@@ -65,12 +65,14 @@ def add_location(wmi, label, *robots):
     return box
 
 
-def add_part(wmi, label, container):
-    """A part (``skiros:Starter``) in ``container``."""
+def add_part(wmi, label, container, template=None):
+    """A part (``skiros:Starter``) in ``container``; ``template``: its ``skiros:hasTemplate`` (e.g. skiros:starter)."""
     from skiros2_common.core.world_element import Element
 
     part = Element("skiros:Starter", label)
     part.addRelation(container.id, "skiros:contain", "-1")
+    if template:
+        part.addRelation("-1", "skiros:hasTemplate", template)
     return wmi.add_element(part)
 
 

@@ -30,12 +30,28 @@ class TaskWorldModel(local_wmi.LocalWorldModelInterface):
     """``LocalWorldModelInterface`` on the tests' own ontology; ``add_element`` also writes local relations
     (to Element objects not yet in the world model) as the ROS WorldModelInterface does."""
 
-    def __init__(self):
+    def __init__(self, reasoners=()):
         type(self)._count += 1
         self.ontology = task_ontology()
         self.wm = WorldModel(self.ontology, f"taskscene{type(self)._count}")
         self.wm.reset()
         self.calls = {}
+        self.reasoners = {rel: r for r in reasoners for rel in r.getAssociatedRelations()}
+
+    def get_reasoner(self, name):
+        """The reasoner that computes the relation ``name`` (as WorldModelInterface.get_reasoner)."""
+        if name not in self.reasoners:
+            raise KeyError(f"No loaded reasoner is or owns '{name}'")
+        return self.reasoners[name]
+
+    def get_relations(self, subj, pred, obj):
+        """As WorldModelInterface: a relation a reasoner owns is computed when both ends are given."""
+        reasoner = self.reasoners.get(pred)
+        if reasoner is not None and subj and obj and SELF not in (subj, obj):
+            self._count_call("compute_relations")
+            s, o = self.get_element(subj), self.get_element(obj)
+            return [{"src": subj, "type": pred, "dst": obj}] if pred in reasoner.computeRelations(s, o) else []
+        return super().get_relations(subj, pred, obj)
 
     def add_element(self, e, context_id="scene"):
         pending, e._local_relations = e._local_relations, []
@@ -68,8 +84,8 @@ class Scene:
     ``products``, ``skills`` (label -> SkillHolder).
     """
 
-    def __init__(self, n_products=2, n_locations=0, skills=("drive", "pick", "place")):
-        w = self.wmi = TaskWorldModel()
+    def __init__(self, n_products=2, n_locations=0, skills=("drive", "pick", "place"), reasoners=()):
+        w = self.wmi = TaskWorldModel(reasoners)
         self.table = w.add("skiros:Location", "table", {"skiros:FrameId": "table"})
         self.box = w.add("skiros:LargeBox", "box", {"skiros:FrameId": "box"})
         self.locations = [self.table, self.box] + [

@@ -73,10 +73,10 @@ def test_goal_errors_name_the_goal(scene):
     box, p0 = scene.box.id, scene.products[0].id
     with pytest.raises(GoalError, match="unknown predicate 'skiros:holds'.*skiros:contain"):
         generate_problem(scene.wmi, pd, f"(skiros:holds {box} {p0})")
-    with pytest.raises(GoalError, match="no element 'skiros:Product-99'"):
-        generate_problem(scene.wmi, pd, f"(skiros:contain {box} skiros:Product-99)")
-    with pytest.raises(GoalError, match="'skiros:starter' is not a world-model element; template individuals"):
-        generate_problem(scene.wmi, pd, f"(skiros:contain {box} skiros:starter)")
+    with pytest.raises(GoalError, match="no element 'skiros:Product-999999'"):
+        generate_problem(scene.wmi, pd, f"(skiros:contain {box} skiros:Product-999999)")
+    with pytest.raises(GoalError, match="'skiros:nothing' is neither a world-model element nor a template"):
+        generate_problem(scene.wmi, pd, f"(skiros:contain {box} skiros:nothing)")
     with pytest.raises(GoalError, match="Empty takes 1 argument"):
         generate_problem(scene.wmi, pd, f"(Empty {box} {p0})")
     with pytest.raises(GoalError, match="forall over skiros:NoSuchClass"):

@@ -9,10 +9,14 @@
   robots that have the skill. The complement facts of the
   compiled negative preconditions and goals are added by :mod:`skiros2_task.core.negation`.
 - Goal: :func:`skiros2_task.core.goals.parse_goals`, ``forall`` expanded over the instances of its types.
-  Template individuals as goal objects (the original's abstract objects, tokens without ``-``) are not
-  supported: a :class:`GoalError` names them.
-
-Relations owned by a reasoner (computed, not stored) are not read (limitation).
+  A template individual of the ontology (``skiros:starter``) may stand for an element in the goal (the original's
+  abstract objects): it becomes an object of its class; its facts are those of the elements whose
+  ``skiros:hasTemplate`` is that template, and in the plan it is an abstract element, grounded to one of them
+  when the step runs. A goal naming an unknown element, predicate or template raises a :class:`GoalError`
+  saying which.
+- Relations that a reasoner computes (``wmi.get_reasoner(predicate)`` answers; e.g. the spatial reasoner's) are
+  evaluated for every type-compatible pair of objects (``wmi.get_relations(s, p, o)`` computes them) instead of
+  being read from the stored relations.
 """
 
 from __future__ import annotations
@@ -68,6 +72,7 @@ class _ProblemBuilder:
         self.pdomain = pdomain
         self.budget = budget
         self.elements: dict[str, Element] = {}
+        self.templates: dict[str, Element] = {}  # goal objects that are template individuals
         self._subs: dict[str, set] = {}
 
     def sub_classes(self, cls):
@@ -83,7 +88,7 @@ class _ProblemBuilder:
     def instances(self, cls):
         self.add_instances(cls)
         subs = self.sub_classes(cls)
-        return [eid for eid, e in self.elements.items() if e.type in subs]
+        return [eid for eid, e in self.elements.items() if e.type in subs and eid not in self.templates]
 
     def predicate(self, name, part):
         preds = self.pdomain.sources
@@ -102,11 +107,58 @@ class _ProblemBuilder:
         if e is not None:
             self.elements[e.id] = e
             return e.id
+        template = self.template(token)
+        if template is not None:
+            return token
         if "-" not in token.split(":", 1)[-1]:
-            raise GoalError(f"goal {part}: '{token}' is not a world-model element; template individuals as "
-                            "goal objects (abstract objects) are not supported: name an element id such as "
-                            "skiros:LargeBox-80")
+            raise GoalError(f"goal {part}: '{token}' is neither a world-model element nor a template individual "
+                            "of the ontology; name an element id (skiros:LargeBox-80) or a template (skiros:starter)")
         raise GoalError(f"goal {part}: no element '{token}' in the world model")
+
+    def template(self, token):
+        """The template individual ``token`` as a goal object (an abstract element of its class, grounded when the
+        step runs), or None when the ontology has no such individual."""
+        if token in self.templates:
+            return self.templates[token]
+        get = getattr(self.wmi, "get_template_element", None)
+        if get is None:
+            return None
+        try:
+            template = get(token)
+        except Exception:  # WmException: no such individual
+            return None
+        if template is None or not template.type or template.type == "Unknown":
+            return None
+        self.templates[token] = template
+        self.elements[token] = Element(template.type)  # abstract: the executing skill manager grounds it
+        return template
+
+    def templates_of(self):
+        """Element id -> the template names it has (``skiros:hasTemplate``) among the goal's templates."""
+        out = {}
+        if not self.templates:
+            return out
+        for eid, e in self.elements.items():
+            if eid in self.templates:
+                continue
+            names = {r["dst"] for r in e.getRelations(pred="skiros:hasTemplate") if r["dst"] in self.templates}
+            if e.hasProperty("skiros:Template", not_none=True):
+                value = e.getProperty("skiros:Template").value
+                if value in self.templates:
+                    names.add(value)
+            if names:
+                out[eid] = names
+        return out
+
+    def reasoner_of(self, predicate):
+        """The reasoner that computes ``predicate`` (relations such as the spatial ones), or None."""
+        get = getattr(self.wmi, "get_reasoner", None)
+        if get is None:
+            return None
+        try:
+            return get(predicate)
+        except Exception:  # KeyError: no reasoner owns it (or none can be loaded)
+            return None
 
     def domain_of(self, cls):
         """The instances a forall variable of class ``cls`` ranges over."""
@@ -164,12 +216,7 @@ class _ProblemBuilder:
                 continue
             candidates = [[o for o in objects if domain.is_a(objects[o], types)] for types in pred.arg_types]
             if source.kind == "relation":
-                allowed = [set(c) for c in candidates]
-                for r in self.wmi.get_relations("", source.iri, ""):
-                    budget.tick()
-                    s, d = r["src"], r["dst"]
-                    if s in allowed[0] and d in allowed[1]:
-                        add(Literal(name, (s, d)))
+                self._relations(name, source, candidates, add)
             elif source.kind == "abstract_relation":
                 for lit in self._abstract(name, source, candidates):
                     add(lit)
@@ -181,7 +228,7 @@ class _ProblemBuilder:
             else:
                 for o in candidates[0]:
                     budget.tick()
-                    e = self.elements[o]
+                    e = self.templates.get(o) or self.elements[o]
                     if source.kind == "property_value":
                         holds = e.hasProperty(source.iri, source.value)
                     else:
@@ -190,16 +237,40 @@ class _ProblemBuilder:
                         add(Literal(name, (o,)))
         return list(init)
 
+    def _relations(self, name, source, candidates, add):
+        """Facts of a relation predicate: the scene's relations, or the reasoner's where one computes it; a
+        template object ``T`` has the relations of the elements whose ``skiros:hasTemplate`` is ``T``."""
+        allowed = [set(c) for c in candidates]
+        templates = self.templates_of()
+
+        def found(s, d):
+            for subj in {s} | templates.get(s, set()):
+                for obj in {d} | templates.get(d, set()):
+                    if subj in allowed[0] and obj in allowed[1]:
+                        add(Literal(name, (subj, obj)))
+
+        if self.reasoner_of(source.iri) is not None:
+            concrete = [[o for o in c if o not in self.templates] for c in candidates]
+            for s, d in itertools.product(*concrete):
+                self.budget.tick()
+                if s != d and self.wmi.get_relations(s, source.iri, d):
+                    found(s, d)
+            return
+        for r in self.wmi.get_relations("", source.iri, ""):
+            self.budget.tick()
+            found(r["src"], r["dst"])
+
     def _abstract(self, name, source, candidates):
         cond = AbstractConditionRelation(name, source.iri, "Subject", "Object", True)
         cache, out = {}, []
         for s, d in itertools.product(*candidates):
             self.budget.tick()
-            key = (self.elements[s].type, self.elements[d].type)
+            se, de = self.templates.get(s) or self.elements[s], self.templates.get(d) or self.elements[d]
+            key = (se.type, de.type, s in self.templates, d in self.templates)
             if key not in cache:
                 ph = ParamHandler()
-                ph.addParam("Subject", self.elements[s], ParamTypes.Required)
-                ph.addParam("Object", self.elements[d], ParamTypes.Required)
+                ph.addParam("Subject", se, ParamTypes.Required)
+                ph.addParam("Object", de, ParamTypes.Required)
                 cache[key] = cond.evaluate(ph, self.wmi)
             if cache[key]:
                 out.append(Literal(name, (s, d)))
