@@ -5,7 +5,7 @@ set -euo pipefail
 
 usage() {
     cat <<'EOF'
-Usage: setup.sh [--help] [--force-build] [--quiet]
+Usage: setup.sh [--help] [--force-build] [--planners] [--quiet]
 
 Installs what the SkiROS2 workspace needs and builds it, outside the source tree:
   1. Debian packages listed in skiros2/skiros2/apt-packages.txt (with sudo when not root),
@@ -16,6 +16,8 @@ Each step is skipped when its inputs have not changed since the last run.
 
 Options:
   --force-build   rebuild even when no package or message file changed
+  --planners      also install the optional planner back ends (requirements-planners.txt: Fast Downward,
+                  GPL, ~220 MB); test.sh passes it
   --quiet         print no progress
   --help          show this text
 
@@ -29,11 +31,13 @@ EOF
 }
 
 force_build=0
+planners=0
 quiet=0
 for arg in "$@"; do
     case "$arg" in
         -h|--help) usage; exit 0 ;;
         --force-build) force_build=1 ;;
+        --planners) planners=1 ;;
         --quiet) quiet=1 ;;
         *) echo "setup.sh: unknown option '$arg' (see --help)" >&2; exit 2 ;;
     esac
@@ -98,6 +102,18 @@ if [ "$(cat "$venv/.skiros2-requirements" 2>/dev/null)" != "$req_hash" ]; then
     echo "$req_hash" >"$venv/.skiros2-requirements"
 else
     say "venv: requirements up to date"
+fi
+
+planners_req=$pkg_dir/requirements-planners.txt
+if [ "$planners" = 1 ]; then
+    planners_hash=$(sha256sum "$planners_req" | cut -c1-16)
+    if [ "$(cat "$venv/.skiros2-planners" 2>/dev/null)" != "$planners_hash" ]; then
+        say "installing the optional planners into the venv (Fast Downward, ~60 MB download)"
+        run_logged "$venv/bin/python3" -m pip install --disable-pip-version-check --no-cache-dir -r "$planners_req"
+        echo "$planners_hash" >"$venv/.skiros2-planners"
+    else
+        say "venv: optional planners up to date"
+    fi
 fi
 
 # 3. catkin build ---------------------------------------------------------------------------

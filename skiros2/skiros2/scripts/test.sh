@@ -6,7 +6,8 @@ usage() {
     cat <<'TXT'
 Usage: test.sh [--help] [PYTEST_ARGS...]
 
-Sets up the workspace (skiros2/skiros2/scripts/setup.sh: apt packages, venv, catkin build),
+Sets up the workspace (skiros2/skiros2/scripts/setup.sh --planners: apt packages, venv with the
+optional planner back ends, catkin build),
 runs `ruff check` and then pytest over every package (unit tests without ROS, integration tests
 that start their own roscore and nodes on free ports). Exits non-zero when anything fails.
 Tests run in SKIROS2_TEST_WORKERS parallel processes (default 3; one test file per process, each
@@ -16,7 +17,7 @@ TXT
 case "${1:-}" in -h|--help) usage; exit 0 ;; esac
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-env_file=$("$here/setup.sh" | tail -n 1)
+env_file=$("$here/setup.sh" --planners | tail -n 1)  # the optional planners are tested too
 # shellcheck disable=SC1090
 source "$env_file"
 cd "$SKIROS2_SRC"

@@ -1,6 +1,8 @@
 """The task manager node on a real system (world model, skill manager with the original planning example's
 pick_fake/place_fake, task manager; each a child process): AssignTask answers, and the task_plan skill."""
 
+import os
+
 import pytest
 
 
@@ -171,3 +173,31 @@ def test_f_task_plan_fails_with_the_planning_failure(system, wmi, tm_helpers, sc
     nodes = [p for m in seen for p in m.progress if p.task_id == tid and p.label == "task_plan"]
     assert nodes and nodes[-1].progress_code == -101, nodes[-1:]
     assert "unsolvable" in nodes[-1].progress_message, nodes[-1].progress_message
+
+
+def _fd_installed():
+    from skiros2_task.core.planner import fast_downward_driver
+
+    return fast_downward_driver() is not None
+
+
+@pytest.mark.skipif(not _fd_installed(), reason="up-fast-downward is not installed "
+                                                 "(pip install -r skiros2/skiros2/requirements-planners.txt)")
+def test_the_planner_parameter_selects_fast_downward(system, scene, tm_helpers):
+    from skiros2_skill.ros.utils import deserialize_skill
+
+    client, _tm_dir = tm_helpers.start_task_manager(system, "tm_fd", {"planner": "fast-downward"})
+    state, result = tm_helpers.assign(client, f"(skiros:contain {scene.target_box.id} {scene.products[0].id})")
+    assert result.progress_code == 3, result.progress_message
+    assert [c.name for c in deserialize_skill(result.progress_message).children] == ["pick_fake", "place_fake"]
+    assert "planner fast-downward" in system.output("tm_fd")
+
+
+def test_an_unknown_planner_stops_the_node_at_start_saying_why(system):
+    import subprocess
+
+    out = subprocess.run(["rosrun", "skiros2_task", "task_manager_node", "__name:=tm_bad", "_planner:=nosuch"],
+                         env=dict(system.master.env, PYTHONPATH=os.environ.get("PYTHONPATH", "")),
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1
+    assert "Unknown planner 'nosuch'" in out.stdout + out.stderr

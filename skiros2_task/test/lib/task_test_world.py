@@ -108,3 +108,19 @@ class Scene:
                         "inspect": task_test_skills.Inspect}
         for label in skills:
             self.skills[label] = w.register_skill(self.robot, descriptions[label](), label)
+
+
+def huge_grounding(n=60):
+    """A planning task whose grounding exhausts any small memory cap: an action with four parameters of one type
+    and no static precondition (n**4 ground operators)."""
+    from skiros2_task.core.pddl import ROOT_TYPE, Action, Domain, Literal, Parameter, Predicate, Problem
+    from skiros2_task.core.problem import PlanningTask
+
+    domain = Domain("huge", types={"T": ROOT_TYPE})
+    domain.add_predicate(Predicate("p", (("T",),)))
+    domain.add_predicate(Predicate("q", (("T",), ("T",), ("T",))))
+    domain.add_action(Action("a", tuple(Parameter(k, ("T",)) for k in "WXYZ"), [Literal("p", ("W",))],
+                             [Literal("p", ("W",), False), Literal("q", ("X", "Y", "Z"))]))
+    objects = {f"o{i}": "T" for i in range(n)}
+    return PlanningTask(domain, Problem("p01", objects, [Literal("p", (o,)) for o in objects],
+                                        [Literal("q", ("o1", "o2", "o3"))]))

@@ -4,14 +4,13 @@ import os
 import tempfile
 
 import pytest
-from task_test_world import Scene
+from task_test_world import Scene, huge_grounding
 
 from skiros2_skill.ros.utils import SkillHolder, deserialize_skill
 from skiros2_task.core.domain import generate_domain
-from skiros2_task.core.pddl import ROOT_TYPE, Action, Domain, Literal, Parameter, Predicate, Problem
 from skiros2_task.core.plan_to_task import TaskError, plan_to_task
 from skiros2_task.core.planner import GroundAction, PlanningError, PyperplanPlanner
-from skiros2_task.core.problem import PlanningTask, generate_problem
+from skiros2_task.core.problem import generate_problem
 
 
 def _task(scene, goal):
@@ -108,22 +107,10 @@ def test_cancel_kills_the_planner_and_a_later_call_plans_again(tmp_path):
     assert planner.plan(_task(small, f"(skiros:contain {small.box.id} {small.products[0].id})"))
 
 
-def _huge_grounding(n=60):
-    """An action with four parameters of one type and no static precondition: n**4 ground operators."""
-    domain = Domain("huge", types={"T": ROOT_TYPE})
-    domain.add_predicate(Predicate("p", (("T",),)))
-    domain.add_predicate(Predicate("q", (("T",), ("T",), ("T",))))
-    domain.add_action(Action("a", tuple(Parameter(k, ("T",)) for k in "WXYZ"), [Literal("p", ("W",))],
-                             [Literal("p", ("W",), False), Literal("q", ("X", "Y", "Z"))]))
-    objects = {f"o{i}": "T" for i in range(n)}
-    return PlanningTask(domain, Problem("p01", objects, [Literal("p", (o,)) for o in objects],
-                                        [Literal("q", ("o1", "o2", "o3"))]))
-
-
 def test_the_memory_cap_is_enforced(tmp_path):
     planner = PyperplanPlanner(memory_limit=300 * 1024 ** 2, timeout=120, directory=str(tmp_path))
     with pytest.raises(PlanningError, match="out of memory \\(cap 314572800 bytes\\)") as info:
-        planner.plan(_huge_grounding())
+        planner.plan(huge_grounding())
     assert info.value.reason == "memory"
 
 

@@ -67,7 +67,14 @@ def _manager_of(robot):
 
 
 def _element_ids(holder):
-    return {v.id for p in holder.ph.getParamMap().values() if p.values for v in p.values if getattr(v, "id", "")}
+    """The elements a step works on: their ids, and ``abstract:<class>`` for an abstract one (two steps that
+    ground an element of the same class may choose the same one)."""
+    out = set()
+    for p in holder.ph.getParamMap().values():
+        for v in p.values:
+            if hasattr(v, "getIdNumber"):
+                out.add(v.id if v.id else f"abstract:{v.type}")
+    return out
 
 
 def _step_text(holder):
