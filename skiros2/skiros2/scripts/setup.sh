@@ -90,30 +90,26 @@ fi
 
 # 2. venv with the pinned PyPI packages -----------------------------------------------------
 req=$pkg_dir/requirements.txt
-req_hash=$(sha256sum "$req" | cut -c1-16)
 if [ ! -x "$venv/bin/python3" ] || ! "$venv/bin/python3" -c 'import rospy' >/dev/null 2>&1; then
     say "creating venv $venv"
     rm -rf "$venv"
     run_logged /usr/bin/python3 -m venv --system-site-packages "$venv"
 fi
-if [ "$(cat "$venv/.skiros2-requirements" 2>/dev/null)" != "$req_hash" ]; then
-    say "installing PyPI packages into the venv (pybullet is ~100 MB)"
-    run_logged "$venv/bin/python3" -m pip install --disable-pip-version-check --no-cache-dir -r "$req"
-    echo "$req_hash" >"$venv/.skiros2-requirements"
-else
-    say "venv: requirements up to date"
-fi
-
-planners_req=$pkg_dir/requirements-planners.txt
-if [ "$planners" = 1 ]; then
-    planners_hash=$(sha256sum "$planners_req" | cut -c1-16)
-    if [ "$(cat "$venv/.skiros2-planners" 2>/dev/null)" != "$planners_hash" ]; then
-        say "installing the optional planners into the venv (Fast Downward, ~60 MB download)"
-        run_logged "$venv/bin/python3" -m pip install --disable-pip-version-check --no-cache-dir -r "$planners_req"
-        echo "$planners_hash" >"$venv/.skiros2-planners"
+# pip_install FILE STAMP WHAT: installs the requirements FILE into the venv unless STAMP holds its hash.
+pip_install() {
+    local hash
+    hash=$(sha256sum "$1" | cut -c1-16)
+    if [ "$(cat "$venv/$2" 2>/dev/null)" != "$hash" ]; then
+        say "installing $3 into the venv"
+        run_logged "$venv/bin/python3" -m pip install --disable-pip-version-check --no-cache-dir -r "$1"
+        echo "$hash" >"$venv/$2"
     else
-        say "venv: optional planners up to date"
+        say "venv: $3 up to date"
     fi
+}
+pip_install "$req" .skiros2-requirements "the PyPI packages (pybullet is ~100 MB)"
+if [ "$planners" = 1 ]; then
+    pip_install "$pkg_dir/requirements-planners.txt" .skiros2-planners "the optional planners (Fast Downward, ~60 MB)"
 fi
 
 # 3. catkin build ---------------------------------------------------------------------------
