@@ -77,6 +77,17 @@ def _element_ids(holder):
     return out
 
 
+_PLAN_PROCESSORS = ("Sequential", "SerialStar", "Serial", "Selector", "SelectorStar", "ParallelFf", "ParallelFs")
+"""The processors a plan's skill tree may name (an explicit list: a name from a message never picks any attribute)."""
+
+
+def _processor(name):
+    """A new processor of a plan's ``Processor`` node. Raises ValueError: a name not in :data:`_PLAN_PROCESSORS`."""
+    if name not in _PLAN_PROCESSORS:
+        raise ValueError(f"the plan names the processor {name!r}, which is none of {', '.join(_PLAN_PROCESSORS)}")
+    return getattr(processors, name)()
+
+
 def _step_text(holder):
     args = ", ".join(f"{k}={getattr(p.values[0], 'id', p.values[0]) or getattr(p.values[0], 'type', '')}"
                      for k, p in holder.ph.getParamMap().items() if p.values and k != "Robot")
@@ -178,7 +189,7 @@ class task_plan(SkillBase):
             manager = "/" + str(holder.manager).lstrip("/") if holder.manager else mine
             text = _step_text(holder)
             if holder.type == "Processor":
-                child = self.getNode(getattr(processors, holder.name)())
+                child = self.getNode(_processor(holder.name))
                 self._add_nested(child, holder.children)
             elif manager is None or manager == mine:
                 child = self.skill(holder.type, holder.name)
@@ -200,7 +211,7 @@ class task_plan(SkillBase):
     def _add_nested(self, node, children):
         for holder in children:
             if holder.type == "Processor":
-                child = self.getNode(getattr(processors, holder.name)())
+                child = self.getNode(_processor(holder.name))
                 self._add_nested(child, holder.children)
             else:
                 child = self.skill(holder.type, holder.name)
