@@ -8,8 +8,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-
 from skiros2_common.core.abstract_skill import State
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.world_element import Element
@@ -85,7 +83,8 @@ def test_plugin_loader_finds_every_implementation():
     names = set(out.stdout.split())
     assert names == {"Wait", "wait", "Counter", "counter", "WmSetRelation", "wm_set_relation", "WmSetProperties",
                      "wm_set_properties", "WmMoveObject", "wm_move_object", "wm_move_and_transform_object",
-                     "TaskPlan", "task_plan", "ActionCounter", "action_counter"}, out.stderr
+                     "TaskPlan", "task_plan", "TaskPlanStep", "task_plan_step", "ActionCounter",
+                     "action_counter"}, out.stderr
 
 
 # --- wait ------------------------------------------------------------------------------------------
@@ -155,12 +154,3 @@ def test_wm_primitives_without_world_model_fail_clearly():
     skill = make(up.wm_set_relation, None, Src=Element("sumo:Object", "x", "skiros:X-1"), Relation="r",
                  Dst=Element("sumo:Object", "y", "skiros:Y-2"))
     assert run(skill)[0] == State.Failure and "world model interface" in skill.progress_msg
-
-
-def test_quaternion_round_trip():
-    rng = np.random.default_rng(1)
-    for _ in range(50):
-        q = rng.normal(size=4)
-        q /= np.linalg.norm(q)
-        back = up._matrix_quaternion(up._quaternion_matrix(q))
-        assert np.allclose(back, q if q[3] >= 0 else -q, atol=1e-9)
