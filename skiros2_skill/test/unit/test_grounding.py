@@ -296,3 +296,25 @@ def test_a_task_with_a_required_element_left_out_fails_before_the_skill_starts(b
     assert task.run() is State.Failure
     assert node.progress_code == -1 and node.progress_msg.startswith("Required parameter Target was not given")
     assert goto.starts == []
+
+
+def test_a_required_element_given_as_a_kind_is_grounded_like_an_inferred_one(wmi):
+    """A plan's step may ask for any skiros:Starter where the skill takes a skiros:Product: that was named."""
+    a, b, _, box1, _ = _product_in_boxes(wmi)
+    declared = {"Object": Element("skiros:Product")}
+    params = _required_object(wmi, box1)
+    params["Object"].setValues([Element("skiros:Starter")])
+    assert ground(params, IN_CONTAINER, wmi, declared=declared) == ["Object"]
+    assert params["Object"].value.id == a.id
+    params = _required_object(wmi, box1)  # the declared template itself: left out
+    with pytest.raises(GroundingError, match="Required parameter Object was not given and 2 elements fit it"):
+        ground(params, IN_CONTAINER, wmi, declared=declared)
+
+
+def test_a_task_grounds_a_required_element_given_by_label_and_refuses_one_left_out(build, wmi):
+    wmi.add("skiros:Location", "x")
+    y = wmi.add("skiros:Location", "y")
+    wmi.set_relation(wmi.robot.id, "skiros:at", wmi.resolve_element(Element("skiros:Location", "x")).id)
+    node = build.skill("Goto", "goto", Target=Element("skiros:Location", "y"))
+    assert build.task(node).run() is State.Success
+    assert node.params["Target"].value.id == y.id and wmi.get_relations(wmi.robot.id, "skiros:at", y.id)

@@ -102,6 +102,17 @@ def _concrete(e):
     return isinstance(e, Element) and e.getIdNumber() >= 0
 
 
+def _declared(node):
+    """Key -> the template a wrapper's implementation declares for its Element parameters (its default)."""
+    theirs = node._instance._params._params
+    out = {}
+    for ik, wk in node._key_pairs():
+        default = theirs[ik]._default
+        if default and isinstance(default[0], Element):
+            out[wk] = default[0]
+    return out
+
+
 def _is_compound(node):
     if isinstance(node, SkillWrapper):
         return isinstance(node._instance, SkillBase)
@@ -258,7 +269,7 @@ class TaskContext:
             read(node._params, bb)
             sync_elements(node._params, self._fetch)
             try:
-                ground(node._params, node._pre_conditions, wmi, f"{node.type}:{node.label}")
+                ground(node._params, node._pre_conditions, wmi, f"{node.type}:{node.label}", _declared(node))
                 ok = not node.checkPreCond()
                 message = node._progress_msg
             except GroundingError as exc:

@@ -11,8 +11,10 @@ never grounded.
    whose parameters are concrete) is reset to its template and grounded again. ``Robot`` is never re-grounded:
    the robot of a task is not swapped for another one to make a condition hold.
 3. ``to_resolve`` = the Inferred and Required Element parameters whose first value is abstract (id number < 0).
-   A Required one that no pre condition mentions fails the start at once (``Required parameter X was not given
-   ...``, with the elements that would fit).
+   A Required one *left out* (it holds the template its skill declares; one given a different abstract element,
+   e.g. any ``skiros:Starter`` for a ``skiros:Product``, was named and is grounded like an Inferred one) that no
+   pre condition mentions fails the start at once (``Required parameter X was not given ...``, with the elements
+   that would fit).
 4. On a copy of the parameters, every pre condition writes its desired state into the abstract templates
    (``setDesiredState``): property values, types and relation placeholders towards other parameter keys.
 5. Candidates of each key: ``wmi.resolve_elements(template)`` (type and subclasses, label, property values).
@@ -126,7 +128,7 @@ class _RelationChecker:
         return answer
 
 
-def ground(params: ParamHandler, preconditions, wmi, label=""):
+def ground(params: ParamHandler, preconditions, wmi, label="", declared=None):
     """Ground the abstract Element parameters of a skill node in place.
 
     Args:
@@ -135,6 +137,11 @@ def ground(params: ParamHandler, preconditions, wmi, label=""):
         wmi: the world model interface (``resolve_elements``, ``check_relation`` or ``get_relations``,
             ``get_sub_classes`` for type conditions).
         label: the skill, for log lines.
+        declared: key -> the template the skill declares for it (its description's default). A Required parameter
+            whose abstract value differs from it was *named* by whoever started the skill (e.g. a plan's step
+            asks for any ``skiros:Starter`` where the skill takes a ``skiros:Product``) and is grounded like an
+            Inferred one; one still holding the declared template was left out. Without ``declared`` (or for a
+            key it lacks) every abstract Required parameter counts as left out.
 
     Returns:
         The list of keys that were grounded.
@@ -160,7 +167,8 @@ def ground(params: ParamHandler, preconditions, wmi, label=""):
             to_resolve.append(k)
     if not to_resolve:
         return []
-    required = [k for k in to_resolve if params[k].paramType == ParamTypes.Required]
+    required = [k for k in to_resolve if params[k].paramType == ParamTypes.Required
+                and _left_out(params[k].value, (declared or {}).get(k))]
     if required:
         mentioned = set()
         for c in preconditions:
@@ -238,6 +246,13 @@ def ground(params: ParamHandler, preconditions, wmi, label=""):
         params[k].setValues([choice[k]])
     log.debug(_TAG, f"MatchWm {label}:" + "".join(f"[{k}={choice[k].printState()}]" for k in to_resolve))
     return to_resolve
+
+
+def _left_out(value, template):
+    """True unless ``value`` is an abstract element that differs from the declared ``template``."""
+    if template is None:
+        return True
+    return value is template or value.printState(verbose=True) == template.printState(verbose=True)
 
 
 def _not_given(key, template, fitting, why, exact=True):
