@@ -72,11 +72,34 @@ def request(action, execution_id=-1, *skills):
                                     skills=list(skills))
 
 
-class Background:
-    """The spin task that runs through the whole module: its tick count, read from its progress."""
+class TickLoops:
+    """Counts the manager's tick loops (one ``~tick_rate`` message after each loop over its tasks)."""
 
-    def __init__(self, command, monitor):
+    def __init__(self):
+        import threading
+
+        import rospy
+        from std_msgs.msg import Empty
+
+        from skiros2_common.ros.graph import wait_for_subscription
+
+        self.count = 0
+        self._lock = threading.Lock()
+        self.sub = rospy.Subscriber(MANAGER + "/tick_rate", Empty, self._on_loop, queue_size=1000)
+        assert wait_for_subscription(self.sub, MANAGER, 10.0), f"{MANAGER}/tick_rate did not connect"
+
+    def _on_loop(self, _msg):
+        with self._lock:
+            self.count += 1
+
+
+class Background:
+    """The spin task that runs through the whole module: its tick count, read from its progress, and the tick loops
+    of the manager (a task ticked at the manager's rate is ticked once per loop)."""
+
+    def __init__(self, command, monitor, loops):
         self.monitor = monitor
+        self.loops = loops
         res = command(request("start", -1, skill("skiros:Spin", "spin", param("Name", "str", "background"))))
         assert res.ok
         self.tid = res.execution_id
@@ -89,16 +112,25 @@ class Background:
         return int(found.group(1)) if found else 0
 
     def assert_ticking(self, more=5, timeout=10.0):
-        """The task is still running and ticks ``more`` more times."""
-        now = self.ticks()
-        assert self.monitor.wait(lambda: self.ticks() >= now + more, timeout), \
+        """The task is still running and ticks ``more`` more times, once in every tick loop of the manager."""
+        ticks, loops = self.ticks(), self.loops.count
+        assert self.monitor.wait(lambda: self.ticks() >= ticks + more, timeout), \
             f"the background task stopped ticking at tick {self.ticks()}"
         assert self.monitor.ended(self.tid) is None
+        ticked, looped = self.ticks() - ticks, self.loops.count - loops
+        assert abs(ticked - looped) <= 2, f"ticked {ticked} times in {looped} tick loops: not at the manager's rate"
 
 
 @pytest.fixture(scope="module")
-def background(command, monitor):
-    bg = Background(command, monitor)
+def loops(manager):
+    counter = TickLoops()
+    yield counter
+    counter.sub.unregister()
+
+
+@pytest.fixture(scope="module")
+def background(command, monitor, loops):
+    bg = Background(command, monitor, loops)
     bg.assert_ticking()
     yield bg
     command(request("preempt", bg.tid))
@@ -160,7 +192,8 @@ def _blocked(monitor, tid):
     return msgs and msgs[-1].progress[0].progress_message.startswith("Blocked: execute of skiros:Block:block")
 
 
-def test_a_task_blocked_five_seconds_does_not_delay_the_others(command, monitor, background, manager, tmp_path):
+def test_a_task_blocked_five_seconds_does_not_delay_the_others(command, monitor, background, manager, loops,
+                                                              tmp_path):
     mark = str(tmp_path / "returned")
     blocked = start(command, skill("skiros:Block", "block", param("Seconds", "float", 5.0),
                                    param("File", "str", mark)))
@@ -168,11 +201,13 @@ def test_a_task_blocked_five_seconds_does_not_delay_the_others(command, monitor,
     node = monitor.node(monitor.by_task[blocked][-1], "block")
     assert node.state == 3 and "has not returned for" in node.progress_message
     assert f"task {blocked} is blocked" in manager.output()
-    # meanwhile another task runs to its end, and the background task goes on
+    # meanwhile another task runs to its end on time (its 10 ticks in as many tick loops), and the background goes on
+    before = loops.count
     other = start(command, skill("skiros:Hold", "hold", param("Ticks", "int", 10)))
     end = monitor.wait_end(other, 4.0)
     assert end is not None and end.progress[0].state == 1
     assert not os.path.exists(mark) and monitor.ended(blocked) is None, "the other task waited for the blocked one"
+    assert loops.count - before <= 10 + 2, f"10 ticks took {loops.count - before} tick loops"
     background.assert_ticking(more=3, timeout=2.0)
     # the blocked task is ticked again once its execute returned, and succeeds
     end = monitor.wait_end(blocked, 10.0)
