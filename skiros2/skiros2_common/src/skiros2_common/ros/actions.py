@@ -5,10 +5,16 @@ that answers at once can deliver a transition before that: the client ignores it
 a goal handle that we're not tracking"); when it was the result, ``done_cb`` is never called and
 ``wait_for_result`` never returns. :func:`send_goal` sends the goal the same way, but holds back what arrives
 before the handle is stored and hands it over, in order, once it is.
+
+``actionlib.ActionServer`` publishes its status from a timer thread that rospy does not stop before it closes
+the topics: a node stopped with Ctrl-C often prints a traceback ("publish() to a closed topic").
+:func:`quiet_shutdown` stops that timer when shutdown begins and drops a status message that still meets a
+closed topic then.
 """
 
 import threading
 
+import rospy
 from actionlib.simple_action_client import SimpleActionClient, SimpleGoalState
 
 
@@ -51,3 +57,27 @@ def send_goal(client, goal, done_cb=None, active_cb=None, feedback_cb=None):
             held = list(early)
         for handler, args in held:
             handler(*args)
+
+
+def quiet_shutdown(server):
+    """Stop an action server's status timer when shutdown begins (``server``: an ``actionlib.ActionServer`` or a
+    ``SimpleActionServer``, started). Returns the server."""
+    inner = getattr(server, "action_server", server)
+    publish = inner.publish_status
+
+    def publish_status():
+        try:
+            publish()
+        except rospy.ROSException:
+            if not rospy.core.is_shutdown_requested():
+                raise
+
+    inner.publish_status = publish_status
+
+    def stop(_reason=""):
+        timer = getattr(inner, "status_timer", None)
+        if timer is not None:
+            timer.shutdown()
+
+    rospy.core.add_preshutdown_hook(stop)
+    return server
