@@ -1,4 +1,6 @@
-"""Conditions (reference §3.5): evaluate, setDesiredState, setTrue/revert, remap, keys, equality, export."""
+"""Conditions (reference §3.5) on parameters alone: evaluate (where no world model is asked), setDesiredState,
+remap, keys, equality, export. Conditions that ask the world model are tested against real world models, in-process
+and through the server: skiros2_world_model/test/contract/test_conditions_contract.py."""
 
 import pytest
 
@@ -31,32 +33,6 @@ def rels(element):
 
 
 # --- ConditionRelation ----------------------------------------------------------------------------
-@pytest.mark.parametrize("holds,desired,expected", [(True, True, True), (True, False, False),
-                                                    (False, True, False), (False, False, True)])
-def test_relation_concrete_ends_ask_get_relations(ph, fake_wmi, holds, desired, expected):
-    wmi = fake_wmi(relations=[(LOC, "skiros:contain", OBJ)] if holds else [])
-    c = cond.ConditionRelation("Contains", "skiros:contain", "Container", "Object", desired)
-    assert c.evaluate(ph, wmi) is expected
-    assert wmi.calls_of("get_relations") == [(LOC, "skiros:contain", OBJ)]
-    assert wmi.calls_of("query_ontology") == []
-
-
-@pytest.mark.parametrize("answer,desired,expected", [([{"s": "x"}], True, True), ([{"s": "x"}], False, False),
-                                                     ([], True, False), ([], False, True)])
-def test_relation_abstract_end_queries_the_model(ph, fake_wmi, answer, desired, expected):
-    wmi = fake_wmi(query_answer=answer)
-    c = cond.ConditionRelation("Contains", "skiros:contain", "Target", "Object", desired)
-    assert c.evaluate(ph, wmi) is expected
-    (query,), = wmi.calls_of("query_ontology")
-    assert "skiros:contain" in query and OBJ in query and "skiros:Location" in query
-    assert wmi.calls_of("get_relations") == []
-
-
-def test_relation_both_abstract_query_names_both_types(ph, fake_wmi):
-    wmi = fake_wmi(query_answer=[])
-    cond.ConditionRelation("C", "skiros:contain", "Target", "Thing", True).evaluate(ph, wmi)
-    (query,), = wmi.calls_of("query_ontology")
-    assert "skiros:Location" in query and "skiros:Product" in query and "rdf:type" in query
 
 
 def test_relation_missing_param_is_false(ph, fake_wmi, errors):
@@ -81,16 +57,6 @@ def test_relation_setDesiredState_object_abstract(ph):
 def test_relation_setDesiredState_both_concrete_changes_nothing(ph):
     cond.ConditionRelation("C", "skiros:contain", "Container", "Object", True).setDesiredState(ph)
     assert rels(ph["Container"].value) == [] and rels(ph["Object"].value) == []
-
-
-def test_relation_setTrue_and_revert(ph, fake_wmi):
-    wmi = fake_wmi()
-    c = cond.ConditionRelation("C", "skiros:contain", "Container", "Object", True)
-    c.setTrue(ph, wmi)
-    assert c.evaluate(ph, wmi)
-    c.revert(ph, wmi)
-    assert not c.evaluate(ph, wmi)
-    assert wmi.calls_of("set_relation") == [(LOC, "skiros:contain", OBJ, True), (LOC, "skiros:contain", OBJ, False)]
 
 
 def test_relation_keys_remap_description_and_export(ph, fake_wmi):
@@ -122,16 +88,6 @@ def test_relation_isEqual_hasConflict():
 
 
 # --- AbstractConditionRelation --------------------------------------------------------------------
-@pytest.mark.parametrize("answer,desired,expected", [(["r"], True, True), (["r"], False, False),
-                                                     ([], True, False), ([], False, True)])
-def test_abstract_relation_evaluate_on_ontology(ph, fake_wmi, answer, desired, expected):
-    wmi = fake_wmi(query_answer=answer)
-    c = cond.AbstractConditionRelation("Can", "skiros:contain", "Container", "Thing", desired)
-    assert c.evaluate(ph, wmi) is expected
-    (query,), = wmi.calls_of("query_ontology")
-    assert "owl:onProperty skiros:contain" in query
-    assert "skiros:Location" in query and "skiros:Product" in query   # the params' types, not their ids
-    assert wmi.calls_of("get_relations") == []
 
 
 def test_abstract_relation_setDesiredState_flags_both_abstract_sides(ph):
@@ -341,16 +297,6 @@ def test_is_specified_keys_and_remap():
 
 
 # --- ConditionOnType ------------------------------------------------------------------------------
-def test_on_type_evaluate(fake_wmi):
-    wmi = fake_wmi(sub_classes={"skiros:Product": ["skiros:Starter", "skiros:Compressor"]})
-    h = ParamHandler()
-    h.addParam("Same", concrete("skiros:Product-1"), ParamTypes.Required)
-    h.addParam("Sub", concrete("skiros:Starter-2"), ParamTypes.Required)
-    h.addParam("Other", concrete("skiros:Location-3"), ParamTypes.Required)
-    assert cond.ConditionOnType("T", "Same", "skiros:Product").evaluate(h, wmi)
-    assert cond.ConditionOnType("T", "Sub", "skiros:Product").evaluate(h, wmi)      # a subclass respects the type
-    assert not cond.ConditionOnType("T", "Other", "skiros:Product").evaluate(h, wmi)
-    assert not cond.ConditionOnType("T", "Same", "skiros:Starter").evaluate(h, wmi)  # a superclass does not
 
 
 def test_on_type_setDesiredState_on_abstract_only(ph):

@@ -216,6 +216,34 @@ def _parse_error(exc: Exception) -> str:
     return " ".join(text.split())[:500] or type(exc).__name__
 
 
+_PARSED: dict = {}  # (path, mtime, size) -> parsed Graph: a process that loads a file again does not parse it again
+_PARSED_SIZE = 64
+_PARSED_MAX_TRIPLES = 20_000
+
+
+def _parsed_file(path, formats) -> Graph:
+    """The file parsed (cached per process while it does not change). Raises OntologyError (file and line)."""
+    st = os.stat(path)
+    key = (os.path.realpath(path), st.st_mtime_ns, st.st_size)
+    parsed = _PARSED.get(key)
+    if parsed is not None:
+        return parsed
+    errors = []
+    for fmt in formats:
+        candidate = Graph(bind_namespaces="none")
+        try:
+            candidate.parse(path, format=fmt)
+        except Exception as exc:  # rdflib's parsers raise many unrelated types
+            errors.append(f"not valid {_FORMAT_NAMES[fmt]} ({_parse_error(exc)})")
+            continue
+        if len(candidate) <= _PARSED_MAX_TRIPLES:  # large files are not kept twice in memory
+            if len(_PARSED) >= _PARSED_SIZE:
+                _PARSED.clear()
+            _PARSED[key] = candidate
+        return candidate
+    raise OntologyError(f"{path}: " + "; ".join(errors))
+
+
 def _n3(term) -> str:
     return "" if term is None else term.n3()
 
@@ -321,18 +349,7 @@ class Ontology:
             raise OntologyError(f"{path}: not an ontology file (expected .owl, .ttl or .turtle)")
         if not os.path.isfile(path):
             raise OntologyError(f"{path}: no such file")
-        parsed, errors = None, []
-        for fmt in formats:
-            candidate = Graph(bind_namespaces="none")
-            try:
-                candidate.parse(path, format=fmt)
-            except Exception as exc:  # rdflib's parsers raise many unrelated types
-                errors.append(f"not valid {_FORMAT_NAMES[fmt]} ({_parse_error(exc)})")
-                continue
-            parsed = candidate
-            break
-        if parsed is None:
-            raise OntologyError(f"{path}: " + "; ".join(errors))
+        parsed = _parsed_file(path, formats)
         context_id = context_id or os.path.splitext(os.path.basename(path))[0].lower()
         with self.lock:
             context = self.graph.graph(URIRef(context_id))

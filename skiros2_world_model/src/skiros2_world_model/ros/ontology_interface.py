@@ -14,20 +14,21 @@ one and what to start; a request the server rejected carries the server's messag
 import ast
 import os
 import re
-import sys
 import threading
 import time
 
 import genpy
 import rosgraph
 import rospy
-from std_srvs.srv import SetBool, SetBoolRequest
+from std_srvs.srv import SetBool
 
-import skiros2_common.ros.utils as utils
 import skiros2_msgs.srv as srvs
+from skiros2_world_model.core.ontology_client import OntologyClient, caller_tag, register_own_file
 from skiros2_world_model.core.world_model_abstract_interface import WmException
 
-__all__ = ["DEFAULT_WAIT_TIMEOUT", "OntologyInterface", "WmException"]
+__all__ = ["DEFAULT_WAIT_TIMEOUT", "OntologyInterface", "WmException", "caller_tag", "register_own_file"]
+
+register_own_file(__file__)
 
 DEFAULT_WAIT_TIMEOUT = float(os.environ.get("SKIROS2_WM_TIMEOUT", "5.0"))
 """Seconds a client waits for a world model service (at construction, and after a lost connection).
@@ -36,26 +37,8 @@ Set the environment variable ``SKIROS2_WM_TIMEOUT`` or pass ``wait_timeout`` to 
 START_HINT = ("Start the world model server: `rosrun skiros2_world_model world_model_server_node` "
               "or `roslaunch skiros2 world_model_server.launch`.")
 
-_OWN_FILES = {os.path.abspath(__file__)}
-"""Source files of the client modules: skipped when looking for the caller that makes a change."""
-
 _SERVER_ERROR = re.compile(r"responded with an error: (.*)\Z", re.S)
 _SERVER_PREFIXES = ("error processing request: ", "service cannot process request: ")
-
-
-def register_own_file(path):
-    """Marks a module as part of the client: its frames are skipped when the author of a change is named."""
-    _OWN_FILES.add(os.path.abspath(path))
-
-
-def caller_tag():
-    """``"<file>:<line>"`` of the first caller outside the client modules ("" if none)."""
-    frame = sys._getframe(1)
-    while frame is not None and os.path.abspath(frame.f_code.co_filename) in _OWN_FILES:
-        frame = frame.f_back
-    if frame is None:
-        return ""
-    return f"{os.path.basename(frame.f_code.co_filename)}:{frame.f_lineno}"
 
 
 def server_message(exc_text):
@@ -220,8 +203,9 @@ class ServiceClient:
                               service=self.resolved_name) from None
 
 
-class OntologyInterface:
-    """Client of the world model's ontology: SPARQL queries, class hierarchy, ontology edits, load/save.
+class OntologyInterface(OntologyClient):
+    """Client of the world model's ontology over ROS (see :class:`~skiros2_world_model.core.ontology_client.
+    OntologyClient` for the methods).
 
     Args:
         author_name: named as the author of every change this client makes (followed by the file and line
@@ -232,14 +216,9 @@ class OntologyInterface:
         WmException: the world model server is not running (the message says what to start).
     """
 
-    _sub_classes_cache = {}
-    _sub_properties_cache = {}
-    _hierarchy_lock = threading.Lock()
-
     def __init__(self, author_name="test", wait_timeout=None):
-        self._author_name = author_name
+        OntologyClient.__init__(self, author_name)
         self._wait_timeout = DEFAULT_WAIT_TIMEOUT if wait_timeout is None else float(wait_timeout)
-        self._def_prefix = "skiros"
         self._ontology_query = self._service("wm/ontology/query", srvs.WoQuery)
         self._ontology_modify = self._service("wm/ontology/modify", srvs.WoModify)
         self._load_and_save = self._service("wm/load_and_save", srvs.WoLoadAndSave)
@@ -254,13 +233,6 @@ class OntologyInterface:
         """Hook: a lost connection to the server is being re-established (the server may have restarted)."""
 
     @property
-    def author_name(self):
-        return self._author_name
-
-    def _author(self):
-        return self._author_name + caller_tag()
-
-    @property
     def wait_timeout(self):
         """Seconds to wait for a service that is not there (settable)."""
         return self._wait_timeout
@@ -269,197 +241,6 @@ class OntologyInterface:
     def wait_timeout(self, seconds):
         self._wait_timeout = float(seconds)
 
-    # --- connection and lock --------------------------------------------------------------------
     def is_connected(self, timeout=2.0):
         """True if the world model server answers within ``timeout`` seconds (returns at once when it is up)."""
         return self._ontology_modify.available(timeout)
-
-    def lock(self):
-        """Takes the world model's advisory lock (blocks while another client holds it); True on success."""
-        return self._lock_srv(SetBoolRequest(data=True)).success
-
-    def unlock(self):
-        """Releases the advisory lock; False (with a warning from the server) if it was not locked."""
-        return self._lock_srv(SetBoolRequest(data=False)).success
-
-    # --- files ----------------------------------------------------------------------------------
-    def load(self, filename="", context="scene"):
-        """Loads a file (relative to the server's workspace; "" = its default) into a context; True on success.
-
-        Raises:
-            WmException: the server refused (unreadable file, syntax error, path outside the workspace).
-        """
-        req = srvs.WoLoadAndSaveRequest(action=srvs.WoLoadAndSaveRequest.LOAD, filename=filename, context=context)
-        return self._load_and_save(req).ok
-
-    def save(self, filename="", context="scene"):
-        """Saves a context to a file (relative to the server's workspace); True on success.
-
-        Raises:
-            WmException: the server refused.
-        """
-        req = srvs.WoLoadAndSaveRequest(action=srvs.WoLoadAndSaveRequest.SAVE, filename=filename, context=context)
-        return self._load_and_save(req).ok
-
-    # --- queries --------------------------------------------------------------------------------
-    def query_ontology(self, query, cut_prefix=True, context=""):
-        """Runs a SPARQL SELECT query.
-
-        Args:
-            query: the SPARQL text (the server knows the prefixes of its ontologies).
-            cut_prefix: terms as ``prefix:name`` (else in N3 form, ``<iri>``, ``"literal"``).
-            context: the graph to query ("" = all).
-
-        Returns:
-            list[str]: one string per result row, the row's terms separated by spaces (empty rows dropped).
-
-        Raises:
-            WmException: the query is invalid (the server's message says why).
-        """
-        res = self._ontology_query(srvs.WoQueryRequest(query_string=query, context=context, cut_prefix=cut_prefix))
-        return [row.strip() for row in res.answer if row.strip()]
-
-    # --- prefixes -------------------------------------------------------------------------------
-    def set_default_prefix(self, prefix):
-        """The prefix ``add_prefix`` gives to bare names (default ``skiros``)."""
-        self._def_prefix = prefix
-
-    def get_default_prefix(self):
-        return self._def_prefix
-
-    def add_prefix(self, uri):
-        """A name as a SPARQL term: ``Foo`` and ``:Foo`` get the default prefix, a full IRI gets ``<...>``."""
-        if uri.startswith("<") or uri.startswith("?") or uri.startswith('"'):
-            return uri
-        if "#" in uri or uri.startswith(("http://", "https://", "urn:", "file:")):
-            return f"<{uri}>"
-        if uri.startswith(":"):
-            return f"{self._def_prefix}{uri}"
-        if ":" not in uri:
-            return f"{self._def_prefix}:{uri}"
-        return uri
-
-    def remove_prefix(self, uri):
-        """The local name: ``skiros:Foo`` -> ``Foo``, ``<...#Foo>`` -> ``Foo``."""
-        uri = uri.strip("<>")
-        if "#" in uri:
-            return uri.rsplit("#", 1)[1]
-        if ":" in uri:
-            return uri.split(":", 1)[1]
-        return uri
-
-    # --- ontology edits -------------------------------------------------------------------------
-    def _modify_ontology(self, statements, context=""):
-        res = self._ontology_modify(srvs.WoModifyRequest(author=self._author(), context=context, statements=statements))
-        self._clear_hierarchy_caches()
-        return res.ok
-
-    def add_class(self, class_uri, parent_uri, context=""):
-        """Adds a class under a parent class; True on success.
-
-        Note: the original writes ``rdf:type owl:class`` (lower case, not an OWL term); this writes ``owl:Class``.
-        """
-        statements = [utils.makeStatementMsg(class_uri, "rdf:type", "owl:Class", True),
-                      utils.makeStatementMsg(class_uri, "rdfs:subClassOf", parent_uri, True)]
-        return self._modify_ontology(statements, context)
-
-    def add_ontology(self, uri, context=""):
-        """Declares ``uri`` an ``owl:Ontology``; True on success."""
-        return self._modify_ontology([utils.makeStatementMsg(uri, "rdf:type", "owl:Ontology", True)], context)
-
-    def add_datatype(self, *args, **kwargs):
-        raise NotImplementedError("add_datatype is not implemented (as in the original SkiROS2)")
-
-    def add_individual(self, *args, **kwargs):
-        raise NotImplementedError("add_individual is not implemented (as in the original SkiROS2); "
-                                  "use WorldModelInterface.add_element")
-
-    # --- hierarchy and individuals --------------------------------------------------------------
-    @classmethod
-    def _clear_hierarchy_caches(cls):
-        with cls._hierarchy_lock:
-            cls._sub_classes_cache.clear()
-            cls._sub_properties_cache.clear()
-
-    def get_individuals(self, cls, recursive=True):
-        """The individuals of a class (and, recursively, of its subclasses)."""
-        path = "rdf:type/rdfs:subClassOf*" if recursive else "rdf:type"
-        return self.query_ontology(f"SELECT DISTINCT ?x WHERE {{ ?x {path} {self.add_prefix(cls)} . }}")
-
-    def get_type(self, uri):
-        """The class of an individual (not owl:NamedIndividual), or None."""
-        rows = self.query_ontology(f"SELECT ?x WHERE {{ {self.add_prefix(uri)} rdf:type ?x . "
-                                   "FILTER(?x != owl:NamedIndividual) }")
-        return rows[0] if rows else None
-
-    def get_types(self, uri):
-        """The individuals whose rdf:type is the class ``uri`` (its subclasses not included)."""
-        return self.query_ontology(f"SELECT DISTINCT ?x WHERE {{ ?x rdf:type {self.add_prefix(uri)} . }}")
-
-    def get_triples(self, subj=None, pred=None, obj=None):
-        """The triples matching a pattern (None is a wildcard).
-
-        Returns:
-            list[str]: one ``"subject predicate object"`` string per triple, terms as ``prefix:name``
-            (literals as their text).
-        """
-        terms = [self.add_prefix(t) if t else None for t in (subj, pred, obj)]
-        names = ["?s", "?p", "?o"]
-        pattern = [t if t else names[i] for i, t in enumerate(terms)]
-        variables = [names[i] for i, t in enumerate(terms) if not t]
-        if not variables:
-            rows = self.query_ontology(f"SELECT ?x WHERE {{ {' '.join(pattern)} . BIND(true AS ?x) }} LIMIT 1")
-            return [" ".join(pattern)] if rows else []
-        rows = self.query_ontology(f"SELECT {' '.join(variables)} WHERE {{ {' '.join(pattern)} . }}")
-        result = []
-        for row in rows:
-            values = iter(row.split(" ", len(variables) - 1))
-            result.append(" ".join(t if t else next(values, "") for t in terms))
-        return result
-
-    def get_super_class(self, cls):
-        """The direct super class of a class, or None."""
-        c = self.add_prefix(cls)
-        rows = self.query_ontology(
-            f"SELECT ?x WHERE {{ {c} rdfs:subClassOf ?x . FILTER(isIRI(?x) && ?x != {c} && ?x != owl:Thing) "
-            f"FILTER NOT EXISTS {{ {c} rdfs:subClassOf ?y . ?y rdfs:subClassOf ?x . "
-            f"FILTER(isIRI(?y) && ?y != ?x && ?y != {c}) FILTER NOT EXISTS {{ ?x rdfs:subClassOf ?y }} "
-            f"FILTER NOT EXISTS {{ ?y rdfs:subClassOf {c} }} }} }}")
-        if not rows:
-            rows = self.query_ontology(f"SELECT ?x WHERE {{ {c} rdfs:subClassOf ?x . FILTER(isIRI(?x) && ?x != {c}) }}")
-        return rows[0] if rows else None
-
-    def get_sub_classes(self, cls, recursive=True):
-        """``cls`` (first) and its subclasses (all, or the direct ones); memoised in the process."""
-        return list(self._hierarchy(self._sub_classes_cache, "rdfs:subClassOf", cls, recursive))
-
-    def get_sub_properties(self, prop, recursive=True):
-        """``prop`` (first) and its sub-properties (all, or the direct ones); memoised in the process."""
-        return list(self._hierarchy(self._sub_properties_cache, "rdfs:subPropertyOf", prop, recursive))
-
-    def _hierarchy(self, cache, relation, term, recursive):
-        key = (term, bool(recursive))
-        found = cache.get(key)
-        if found is not None:
-            return found
-        t = self.add_prefix(term)
-        if recursive:
-            query = f"SELECT DISTINCT ?x WHERE {{ ?x {relation}* {t} . FILTER(isIRI(?x) && ?x != owl:Nothing) }}"
-        else:
-            query = (f"SELECT DISTINCT ?x WHERE {{ ?x {relation} {t} . FILTER(isIRI(?x) && ?x != {t} "
-                     f"&& ?x != owl:Nothing && ?x != owl:bottomObjectProperty && ?x != owl:bottomDataProperty) "
-                     f"FILTER NOT EXISTS {{ ?x {relation} ?y . ?y {relation} {t} . "
-                     f"FILTER(?y != ?x && ?y != {t}) FILTER NOT EXISTS {{ {t} {relation} ?y }} "
-                     f"FILTER NOT EXISTS {{ ?y {relation} ?x }} }} }}")
-        rows = [r for r in self.query_ontology(query)
-                if r not in ("owl:bottomObjectProperty", "owl:bottomDataProperty", "owl:Nothing")]
-        result = tuple([term] + [r for r in rows if r != term and r != t])
-        with self._hierarchy_lock:
-            cache[key] = result
-        return result
-
-    def get_datatype(self, prop):
-        """The rdfs:range of a datatype property (e.g. ``xsd:float``), or None."""
-        rows = self.query_ontology(f"SELECT ?x WHERE {{ {self.add_prefix(prop)} rdfs:range ?x . FILTER(isIRI(?x)) }}")
-        preferred = [r for r in rows if r.startswith("xsd:")]
-        return (preferred or rows or [None])[0]

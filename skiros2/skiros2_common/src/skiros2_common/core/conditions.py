@@ -167,7 +167,8 @@ class ConditionRelation(_OnSubject):
         return self._exists_in_model(subj, obj, wmi) == self._desired_state
 
     def _exists_in_model(self, subj, obj, wmi):
-        """For abstract ends: does any individual of the ends' types satisfy the relation?"""
+        """For abstract ends: does any individual of the ends' types satisfy the relation (or one of its
+        sub-properties, as for concrete ends)?"""
         where = []
         s = subj.id if _is_concrete(subj) else "?s"
         o = obj.id if _is_concrete(obj) else "?o"
@@ -175,7 +176,9 @@ class ConditionRelation(_OnSubject):
             where.append(f"?s rdf:type/rdfs:subClassOf* {subj.type} .")
         if not _is_concrete(obj):
             where.append(f"?o rdf:type/rdfs:subClassOf* {obj.type} .")
-        query = "SELECT * WHERE {{ {} {} {} . {} }} LIMIT 1".format(s, self._owl_label, o, " ".join(where))
+        predicates = " ".join(wmi.get_sub_properties(self._owl_label)) or self._owl_label
+        query = "SELECT * WHERE {{ VALUES ?rel {{ {} }} {} ?rel {} . {} }} LIMIT 1".format(
+            predicates, s, o, " ".join(where))
         return bool(wmi.query_ontology(query))
 
     def setDesiredState(self, ph):
