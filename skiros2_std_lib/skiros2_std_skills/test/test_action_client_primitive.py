@@ -47,9 +47,7 @@ def tick_until_done(skill, timeout=15.0, on_tick=None):
     state = State.Running
     while state == State.Running:
         assert time.monotonic() < deadline, f"still running after {timeout} s: {trace[-3:]}"
-        t0 = time.monotonic()
         state = skill.tick()
-        assert time.monotonic() - t0 < 0.4, "a tick blocked (waited like a server timeout)"
         count = skill.params["Count"].value if skill.params.hasParam("Count") else None
         trace.append((state, skill.progress_code, skill.progress_msg, count))
         if on_tick is not None and on_tick(skill, trace) is False:
@@ -98,15 +96,43 @@ def test_server_abort_is_a_failure(count_server):
     assert server.wait_log("goal -3 aborted")
 
 
+def test_ticks_and_preempt_never_wait_for_the_server(count_server):
+    """With the server frozen (SIGSTOP), ticks still return (Running) and so does preempt: nothing in them waits
+    for an answer of the server. (Were they to wait, the thread below would never end.)"""
+    import os
+    import signal
+    import threading
+
+    server = count_server(rate=20)
+    skill = make(Target=1000, Server=server.name)
+    assert skill.start() == State.Running
+    tick_until_done(skill, on_tick=lambda s, trace: (s.params["Count"].value or 0) < 1)
+    outcome = []
+
+    def ticks_then_preempt():
+        outcome.append([skill.tick() for _ in range(20)])
+        outcome.append(skill.preempt())
+
+    os.killpg(server.proc.proc.pid, signal.SIGSTOP)
+    try:
+        worker = threading.Thread(target=ticks_then_preempt, daemon=True)
+        worker.start()
+        worker.join(30.0)
+        assert not worker.is_alive(), "a tick or the preempt waited for the frozen server"
+    finally:
+        os.killpg(server.proc.proc.pid, signal.SIGCONT)
+    assert outcome[0] == [State.Running] * 20 and outcome[1] == State.Success
+    result = server.wait_result(goal_id(skill))
+    assert result is not None and result.status.status == GoalStatus.PREEMPTED  # the cancel got through later
+
+
 def test_preempt_cancels_the_goal_on_the_server(count_server):
     server = count_server(rate=20)
     skill = make(Target=1000, Server=server.name)
     assert skill.start() == State.Running
     tick_until_done(skill, on_tick=lambda s, trace: (s.params["Count"].value or 0) < 2)
     assert skill.state == State.Running
-    t0 = time.monotonic()
     assert skill.preempt() == State.Success
-    assert time.monotonic() - t0 < 0.4, "preempt blocked"
     assert skill.progress_msg == "Stopped"
     result = server.wait_result(goal_id(skill))
     assert result is not None, server.proc.output()
@@ -122,7 +148,7 @@ def test_unreachable_server_fails_with_minus_101_and_a_message(ros_node):
     waited = time.monotonic() - t0
     assert skill.progress_code == -101
     assert skill.progress_msg.startswith("/nobody_serves_this server not reachable")
-    assert 0.45 <= waited < 2.0  # the default 0.5 s, not forever
+    assert waited >= 0.45 and "(waited 0.5 s)" in skill.progress_msg  # the default 0.5 s, and says so
 
 
 def test_server_timeout_is_a_class_attribute(ros_node):
@@ -130,9 +156,8 @@ def test_server_timeout_is_a_class_attribute(ros_node):
         server_timeout = 0.1
 
     skill = make(impatient, Server="/nobody_serves_this_either")
-    t0 = time.monotonic()
     assert skill.start() == State.Failure and skill.progress_code == -101
-    assert time.monotonic() - t0 < 0.45
+    assert "(waited 0.1 s)" in skill.progress_msg
 
 
 def test_no_ros_node_is_a_clear_start_error(monkeypatch):

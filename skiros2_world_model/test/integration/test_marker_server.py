@@ -209,6 +209,14 @@ def test_early_feedback_is_dropped_by_interactive_markers(wmi, view, feedback_pu
     feedback_pub.publish(fb)
     time.sleep(0.5)
     assert wmi.get_element(box.id).getData(":Position")[0] == pytest.approx(3.0)
+    # positive control: the same feedback, once the second has passed, does move it (the handler is alive)
+    fb.pose.position.x = 7.0
+
+    def moved():
+        feedback_pub.publish(fb)
+        return wmi.get_element(box.id).getData(":Position")[0] == pytest.approx(7.0)
+
+    assert wait_for(moved, 15.0, 0.2)
     wmi.remove_element(box.id)
 
 

@@ -165,3 +165,37 @@ def _remove_statements(wmi, triples):
     from skiros2_common.ros.utils import makeStatementMsg
 
     return wmi._modify_ontology([makeStatementMsg(s, p, o, False) for s, p, o in triples])
+
+
+def test_a_sigkill_while_the_journal_compacts_loses_nothing_acknowledged(servers):
+    """Adds as fast as a client can while snapshots are written over and over (every ~2x the scene's size in
+    records), then a SIGKILL at whatever point the journal is: every acknowledged element is there after the
+    respawn."""
+    import threading
+
+    from skiros2_common.core.world_element import Element
+    from skiros2_common.testing import wait_for
+    from skiros2_world_model.core.world_model_abstract_interface import WmException
+
+    server = servers("wm_compacting", extra=["_journal_compact_every:=3"]).start()
+    wmi = server.interface()
+    acknowledged, stop = [], threading.Event()
+
+    def writer():
+        i = 0
+        while not stop.is_set():
+            try:
+                acknowledged.append(wmi.add_element(_item(f"k{i}")).id)
+            except WmException:
+                return  # the server is gone: that request was not acknowledged
+            i += 1
+
+    thread = threading.Thread(target=writer, daemon=True)
+    thread.start()
+    assert wait_for(lambda: len(acknowledged) >= 80, 60.0), len(acknowledged)
+    server.kill()
+    stop.set()
+    thread.join(60.0)
+    server.start()
+    found = {e.id for e in server.interface().resolve_elements(Element("skiros:Product"))}
+    assert set(acknowledged) <= found, sorted(set(acknowledged) - found)

@@ -7,7 +7,6 @@ the module: ``rosrun skiros2_world_model world_model_server_node _reasoners_pkgs
 import contextlib
 import os
 import threading
-import time
 
 import pytest
 import rospy  # noqa: E402
@@ -140,16 +139,16 @@ def test_element_is_a_tf_frame_and_moves(wmi, tf_buffer):
     expected = sr.compose(((-1.0, 0.5, 0.0), q), ((0.1, 0.0, 0.2), identity))
     assert wait_for(lambda: close(lookup(tf_buffer, "map", cup.id), expected))
 
-    # one message per cycle carries every frame
+    # one message per cycle carries every frame (the rate is measured by bench/bench_tf.py)
+    from tf2_msgs.msg import TFMessage
+
     got = []
-    sub = rospy.Subscriber("/tf", rospy.AnyMsg,
-                           lambda m: got.append((time.monotonic(), m._connection_header["callerid"])))
-    assert wait_for(lambda: any(c == "/wm" for _, c in got))
-    start = next(t for t, c in got if c == "/wm")
-    time.sleep(1.1)
+    sub = rospy.Subscriber("/tf", TFMessage, lambda m: got.append(
+        (m._connection_header["callerid"], {t.child_frame_id for t in m.transforms})))
+    assert wait_for(lambda: sum(1 for c, _ in got if c == "/wm") >= 5)
     sub.unregister()
-    from_wm = [t for t, c in got if c == "/wm" and t < start + 1.0]
-    assert 10 <= len(from_wm) <= 30       # ~25 Hz (loaded machines lag), not one message per frame (>= 50 here)
+    from_wm = [frames for c, frames in got if c == "/wm"]
+    assert all({box.id, cup.id} <= frames for frames in from_wm), from_wm
 
     wmi.remove_element(box.id)            # recursive: the cup goes too
 

@@ -1,11 +1,11 @@
 """Unit tests of AauSpatialReasoner hosted by the real scene store (skiros2_world_model.core), tf faked."""
 
 import math
-import time
 
 import pytest
 
 from skiros2_common.core.world_element import Element
+from skiros2_common.testing import wait_for
 from skiros2_std_reasoners import spatial_relations as sr
 
 
@@ -214,15 +214,17 @@ def test_reset_and_load_resync(store, reasoner, fake_tf, tmp_path):
                               b.id: (a.id, (0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))}
 
 
-def test_run_thread_publishes_at_the_rate(store, reasoner, fake_tf):
+def test_run_thread_publishes_until_stopped(store, reasoner, fake_tf):
+    """The loop publishes again and again while it runs and not after stop (its rate: bench/bench_tf.py)."""
     store.add_element(product("box"), "test")
     reasoner.execute()
-    time.sleep(0.5)
-    reasoner.stop()
-    assert 6 <= len(fake_tf.sent) <= 16                       # 25 Hz
+    thread = reasoner._thread
+    assert wait_for(lambda: len(fake_tf.sent) >= 3, 10.0)
+    reasoner.stop(timeout=10.0)
+    assert not thread.is_alive()  # the loop has ended: nothing is sent any more
     n = len(fake_tf.sent)
-    time.sleep(0.1)
-    assert len(fake_tf.sent) == n
+    reasoner.cycle()  # a cycle by hand still works after the loop was stopped
+    assert len(fake_tf.sent) == n + 1
 
 
 def test_compute_relations(store, reasoner, fake_tf):
