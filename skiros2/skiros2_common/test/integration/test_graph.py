@@ -51,3 +51,26 @@ def test_unknown_publisher_or_topic_without_publisher(ros_node):
         assert not wait_for_subscription(sub, "/no_such_node", 0.3)
     finally:
         sub.unregister()
+
+
+def test_node_reachability_tells_a_running_a_crashed_and_an_unknown_node_apart(ros_node, start_node):
+    import os
+    import signal
+
+    import rosgraph
+
+    from skiros2_common.ros.graph import node_reachability
+
+    name = "/graph_test_crashing"
+    proc = start_node(["rostopic", "pub", "-r", "5", "/graph_test/crash", "std_msgs/String", "data: hi",
+                       f"__name:={name.lstrip('/')}"], name="crashing")
+    master = rosgraph.Master("/graph_test")
+    assert wait_for(lambda: name in {n for _, nodes in master.getSystemState()[0] for n in nodes}, 30), proc.output()
+    found = node_reachability(name)
+    assert found.state == "ok" and found.uri.startswith("http://127.0.0.1:") and found.detail == ""
+    os.killpg(proc.pid, signal.SIGKILL)                    # no chance to unregister: the master still lists it
+    proc.proc.wait(10)
+    gone = node_reachability(name)
+    assert gone.state == "refused" and gone.uri == found.uri, gone
+    unknown = node_reachability("/no_such_node")
+    assert unknown.state == "unregistered" and unknown.uri is None

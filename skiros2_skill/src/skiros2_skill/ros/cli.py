@@ -3,7 +3,7 @@
 .. code-block:: text
 
     skill list [--manager NAME]                         the skills of each manager, with their parameters
-    skill run SKILL [Key=value ...] [--manager NAME] [--timeout S]
+    skill run SKILL [Key=value ...] [--manager NAME] [--timeout S] [--link-timeout S]
                                                         start SKILL, print its progress until it ends
     skill stop [ID] [--manager NAME]                    preempt task ID (default: every task)
 
@@ -11,6 +11,12 @@ Values are parsed by the parameter's type: numbers, ``true``/``false``, JSON for
 world-model elements by id (``Object=skiros:Product-3``) or by label when only one element of the parameter's
 type has it. Exit codes: 0 the skill succeeded (or the command worked), 1 the skill failed, was preempted or timed
 out, 2 usage or connection errors.
+
+While a task runs, ``run`` tells apart a manager that stopped (no longer registered, or its node refuses
+connections: exit 2 at once), one that does not answer (the network to its host is down: ``run`` says so and
+waits up to ``--link-timeout`` seconds for it to come back, then follows the task to its end, or exits 2 saying
+the task may still run there) and one that answers but reports nothing for 10 s (blocked, or the task's end was
+missed: exit 2).
 """
 
 from __future__ import annotations
@@ -25,7 +31,9 @@ import time
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
-SILENCE = 10.0  # s without progress of a started task before `run` gives up on it
+SILENCE = 10.0  # s without progress of a started task, while its manager answers, before `run` gives up on it
+PROBE_AFTER = 2.0  # s without progress before `run` asks whether the manager's node still answers
+LINK_TIMEOUT = 30.0  # s `run` waits for a manager that stopped answering (network down) before it gives up
 
 _STATE_NAMES = {1: "Success", 2: "Failure", 3: "Running", 4: "Idle"}
 
@@ -218,8 +226,12 @@ def _progress_lines(msg, last, t0):
     return lines
 
 
+def _stamp(t0):
+    return f"[{time.monotonic() - t0:7.2f}]"
+
+
 def cmd_run(args, master):
-    import rosgraph
+    from skiros2_common.ros.graph import node_reachability
 
     agents = _connect(args, master)
     agent, holder = _find_skill(agents, args.skill)
@@ -231,6 +243,7 @@ def cmd_run(args, master):
                          "could not be followed; nothing was started. Retry with a larger --wait.")
     messages = queue.Queue()
     agent.set_monitor_cb(messages.put)
+    node_uri = node_reachability(agent.name).uri  # a different one later: the manager restarted
     t0 = time.monotonic()
     given = " ".join(args.params)
     tid = agent.execute(skill_list=[holder])
@@ -241,6 +254,9 @@ def cmd_run(args, master):
     last = {}
     deadline = t0 + args.timeout if args.timeout else None
     heard = checked = time.monotonic()
+    lost_since = None  # while the manager does not answer: since when we know it
+    grace = 0.0  # after an outage: its length (the progress connection resumes with TCP's back-off, up to as long)
+    stop_hint = f"`rosrun skiros2_skill skill stop {tid} --manager {agent.name}`"
     try:
         while True:
             try:
@@ -250,6 +266,9 @@ def cmd_run(args, master):
             now = time.monotonic()
             if msg is not None and msg.progress and msg.progress[0].task_id == tid:
                 heard = now
+                if lost_since is not None:
+                    print(f"{_stamp(t0)} {agent.name} answers again", flush=True)
+                    lost_since = None
                 if not args.quiet:
                     for line in _progress_lines(msg, last, t0):
                         print(line, flush=True)
@@ -264,24 +283,58 @@ def cmd_run(args, master):
                     print(f"task {tid}: {'Success' if ok else 'Failure'}{failure}", flush=True)
                     return EXIT_OK if ok else EXIT_FAILED
             if deadline is not None and now > deadline:
+                if lost_since is not None:
+                    print(f"task {tid}: timeout after {args.timeout:g} s, but {agent.name} does not answer: the task "
+                          f"was not preempted and may still run there ({stop_hint} once it is reachable)",
+                          file=sys.stderr, flush=True)
+                    return EXIT_USAGE
                 agent.preempt_one(tid)
                 print(f"task {tid}: timeout after {args.timeout:g} s, preempted", flush=True)
                 return EXIT_FAILED
-            if now - checked > 3.0:
-                checked = now
-                try:
-                    alive = rosgraph.Master("/skill_cli").lookupService(agent.name + "/command")
-                except Exception:
-                    alive = None
-                if not alive:
-                    print(f"lost the skill manager {agent.name}", file=sys.stderr, flush=True)
+            if now - heard <= PROBE_AFTER or now - checked < 1.0:
+                continue
+            reach = node_reachability(agent.name)
+            now = checked = time.monotonic()
+            if reach.state == "unregistered":
+                print(f"lost the skill manager {agent.name}: it is no longer registered with the master (it "
+                      f"stopped); task {tid} ended with it", file=sys.stderr, flush=True)
+                return EXIT_USAGE
+            if reach.state == "refused":
+                print(f"lost the skill manager {agent.name}: its node at {reach.uri} refuses connections (it stopped "
+                      f"or crashed: {reach.detail}); task {tid} ended with it", file=sys.stderr, flush=True)
+                return EXIT_USAGE
+            if reach.uri and node_uri and reach.uri != node_uri:
+                print(f"lost the skill manager {agent.name}: it restarted (its node moved from {node_uri} to "
+                      f"{reach.uri}); task {tid} ended with its old process", file=sys.stderr, flush=True)
+                return EXIT_USAGE
+            if reach.state in ("unreachable", "no_master"):
+                if lost_since is None:
+                    lost_since = now
+                    where = f"its node at {reach.uri}" if reach.uri else "it"
+                    print(f"{_stamp(t0)} connection to {agent.name} lost: {where} does not answer ({reach.detail}); "
+                          f"task {tid} may still run there. Waiting up to {args.link_timeout:g} s for it to come "
+                          "back", flush=True)
+                elif now - lost_since > args.link_timeout:
+                    print(f"task {tid}: no connection to {agent.name} for {now - heard:.0f} s (the network to its "
+                          "host is down, or the host is off): the task may still run there and its end is unknown; "
+                          f"{stop_hint} once it is reachable", file=sys.stderr, flush=True)
                     return EXIT_USAGE
-                if now - heard > SILENCE:
-                    print(f"task {tid}: no progress heard for {SILENCE:g} s although {agent.name} runs (a running "
-                          "task reports at least once a second): its end was missed or the manager is blocked; "
-                          f"see its log", file=sys.stderr, flush=True)
-                    return EXIT_USAGE
+                continue
+            if lost_since is not None:
+                print(f"{_stamp(t0)} {agent.name} answers again; following task {tid}", flush=True)
+                grace = now - heard
+                heard = now
+                lost_since = None
+            if now - heard > SILENCE + grace:
+                print(f"task {tid}: no progress heard for {now - heard:.0f} s although {agent.name} answers (a "
+                      "running task reports at least once a second): its end was missed or the manager is blocked; "
+                      "see its log", file=sys.stderr, flush=True)
+                return EXIT_USAGE
     except KeyboardInterrupt:
+        if lost_since is not None or node_reachability(agent.name).state != "ok":
+            print(f"task {tid}: interrupted; {agent.name} does not answer, so the task was not preempted and may "
+                  f"still run there ({stop_hint} once it is reachable)", flush=True)
+            return EXIT_USAGE
         agent.preempt_one(tid)
         print(f"task {tid}: interrupted, preempted", flush=True)
         return EXIT_FAILED
@@ -328,6 +381,9 @@ def make_parser():
                        help="parameters, e.g. Duration=2.0 Object=skiros:Product-3 Table='{\"a\": 1}'")
     p_run.add_argument("--timeout", type=float, default=None, help="preempt the skill after S seconds (exit 1)")
     p_run.add_argument("--quiet", "-q", action="store_true", help="print only the outcome")
+    p_run.add_argument("--link-timeout", type=float, default=LINK_TIMEOUT, metavar="S",
+                       help="seconds to wait for a manager that stopped answering (network down) before giving "
+                            f"up (exit 2; default {LINK_TIMEOUT:g})")
     p_run.set_defaults(func=cmd_run)
     p_stop = sub.add_parser("stop", parents=[common], help="preempt a task (default: every task)")
     p_stop.add_argument("id", nargs="?", type=int, default=None, help="the task id (default: every task)")

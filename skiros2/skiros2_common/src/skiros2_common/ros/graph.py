@@ -4,8 +4,15 @@ rospy counts a subscriber's connection as soon as the publisher's reply header i
 before the publishing node adds the connection to its own list; a message published in that moment
 is not sent to the new subscriber. Where the first messages matter (a client that starts a task and
 follows its progress), wait until the publisher itself lists the connection.
+
+Nor does rospy say whether a node is still there: the master keeps a node registered when it crashed or
+when the network to its host is down, and a call to it then blocks. :func:`node_reachability` asks the
+node's XML-RPC API, with a timeout, and tells the three cases apart.
 """
 
+import collections
+import errno
+import http.client
 import time
 import xmlrpc.client
 
@@ -16,10 +23,61 @@ _XMLRPC_TIMEOUT = 2.0  # s: a node that does not answer its XML-RPC API within t
 
 
 class _TimeoutTransport(xmlrpc.client.Transport):
+    def __init__(self, timeout=_XMLRPC_TIMEOUT):
+        super().__init__()
+        self._timeout = timeout
+
     def make_connection(self, host):
         conn = super().make_connection(host)
-        conn.timeout = _XMLRPC_TIMEOUT
+        conn.timeout = self._timeout
         return conn
+
+
+Reachability = collections.namedtuple("Reachability", "state uri detail")
+"""What :func:`node_reachability` found. ``state``: ``"ok"`` (the node answers), ``"unregistered"`` (the master
+does not know it), ``"refused"`` (its host answers but nothing listens on the node's port: the node stopped or
+crashed), ``"unreachable"`` (no answer from its host: the network to it is down, or the host is off) or
+``"no_master"`` (the master does not answer, so the node's address is unknown); ``uri``: the node's XML-RPC URI
+(None when not known); ``detail``: the error's text ("" when ok)."""
+
+_REFUSED = {errno.ECONNREFUSED, errno.ECONNRESET}
+
+
+def _xmlrpc_failure(exc, timeout):
+    """``(state, text)`` for a failed XML-RPC call: ``refused`` or ``unreachable``."""
+    if isinstance(exc, TimeoutError):
+        return "unreachable", f"no answer within {timeout:g} s"
+    if isinstance(exc, OSError):
+        return ("refused" if exc.errno in _REFUSED else "unreachable"), exc.strerror or str(exc) or type(exc).__name__
+    return "unreachable", f"{type(exc).__name__}: {exc}"  # something answered, but not an XML-RPC server
+
+
+def node_reachability(node, timeout=_XMLRPC_TIMEOUT):
+    """Whether the ROS node ``node`` (e.g. ``/test_robot``) answers its XML-RPC API.
+
+    Each of the two calls (the master's ``lookupNode``, the node's ``getPid``) waits at most ``timeout`` seconds,
+    so this never blocks on a dead link (rosgraph's and rospy's own calls have no time limit).
+
+    Returns:
+        Reachability.
+    """
+    caller = rospy.get_name()
+    master_uri = rosgraph.get_master_uri()
+    try:
+        code, msg, uri = xmlrpc.client.ServerProxy(master_uri, transport=_TimeoutTransport(timeout)).lookupNode(
+            caller, node)
+    except (OSError, http.client.HTTPException, xmlrpc.client.Error) as exc:
+        return Reachability("no_master", None, f"the ROS master at {master_uri}: {_xmlrpc_failure(exc, timeout)[1]}")
+    if code != 1:
+        return Reachability("unregistered", None, msg)
+    try:
+        xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout)).getPid(caller)
+    except xmlrpc.client.Error as exc:  # it answered, with an error: it is there
+        return Reachability("ok", uri, str(exc))
+    except (OSError, http.client.HTTPException) as exc:
+        state, text = _xmlrpc_failure(exc, timeout)
+        return Reachability(state, uri, text)
+    return Reachability("ok", uri, "")
 
 
 def publisher_lists_subscriber(publisher_node, topic, subscriber=None):
