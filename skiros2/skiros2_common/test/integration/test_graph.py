@@ -68,9 +68,13 @@ def test_node_reachability_tells_a_running_a_crashed_and_an_unknown_node_apart(r
     assert wait_for(lambda: name in {n for _, nodes in master.getSystemState()[0] for n in nodes}, 30), proc.output()
     found = node_reachability(name)
     assert found.state == "ok" and found.uri.startswith("http://127.0.0.1:") and found.detail == ""
+    assert node_reachability(name, uri=found.uri) == found  # asked at its address first
     os.killpg(proc.pid, signal.SIGKILL)                    # no chance to unregister: the master still lists it
     proc.proc.wait(10)
     gone = node_reachability(name)
     assert gone.state == "refused" and gone.uri == found.uri, gone
+    assert node_reachability(name, uri=found.uri).state == "refused"
+    moved = node_reachability(name, uri="http://127.0.0.1:9/")  # an old address: the master's is asked next
+    assert moved.state == "refused" and moved.uri == found.uri, moved
     unknown = node_reachability("/no_such_node")
     assert unknown.state == "unregistered" and unknown.uri is None

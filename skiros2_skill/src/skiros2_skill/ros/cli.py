@@ -293,7 +293,7 @@ def cmd_run(args, master):
                 return EXIT_FAILED
             if now - heard <= PROBE_AFTER or now - checked < 1.0:
                 continue
-            reach = node_reachability(agent.name)
+            reach = node_reachability(agent.name, uri=node_uri)
             now = checked = time.monotonic()
             if reach.state == "unregistered":
                 print(f"lost the skill manager {agent.name}: it is no longer registered with the master (it "
@@ -331,7 +331,7 @@ def cmd_run(args, master):
                       "see its log", file=sys.stderr, flush=True)
                 return EXIT_USAGE
     except KeyboardInterrupt:
-        if lost_since is not None or node_reachability(agent.name).state != "ok":
+        if lost_since is not None or node_reachability(agent.name, uri=node_uri).state != "ok":
             print(f"task {tid}: interrupted; {agent.name} does not answer, so the task was not preempted and may "
                   f"still run there ({stop_hint} once it is reachable)", flush=True)
             return EXIT_USAGE

@@ -37,8 +37,8 @@ Reachability = collections.namedtuple("Reachability", "state uri detail")
 """What :func:`node_reachability` found. ``state``: ``"ok"`` (the node answers), ``"unregistered"`` (the master
 does not know it), ``"refused"`` (its host answers but nothing listens on the node's port: the node stopped or
 crashed), ``"unreachable"`` (no answer from its host: the network to it is down, or the host is off) or
-``"no_master"`` (the master does not answer, so the node's address is unknown); ``uri``: the node's XML-RPC URI
-(None when not known); ``detail``: the error's text ("" when ok)."""
+``"no_master"`` (the master does not answer and no address of the node was given); ``uri``: the node's XML-RPC
+URI (None when not known); ``detail``: the error's text ("" when ok)."""
 
 _REFUSED = {errno.ECONNREFUSED, errno.ECONNRESET}
 
@@ -52,32 +52,50 @@ def _xmlrpc_failure(exc, timeout):
     return "unreachable", f"{type(exc).__name__}: {exc}"  # something answered, but not an XML-RPC server
 
 
-def node_reachability(node, timeout=_XMLRPC_TIMEOUT):
+def _ask_node(uri, caller, timeout):
+    """``(state, detail)`` of the node whose XML-RPC API is at ``uri``: ``ok``, ``refused`` or ``unreachable``."""
+    try:
+        xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout)).getPid(caller)
+    except xmlrpc.client.Error as exc:  # it answered, with an error: it is there
+        return "ok", str(exc)
+    except (OSError, http.client.HTTPException) as exc:
+        return _xmlrpc_failure(exc, timeout)
+    return "ok", ""
+
+
+def node_reachability(node, timeout=_XMLRPC_TIMEOUT, uri=None):
     """Whether the ROS node ``node`` (e.g. ``/test_robot``) answers its XML-RPC API.
 
-    Each of the two calls (the master's ``lookupNode``, the node's ``getPid``) waits at most ``timeout`` seconds,
-    so this never blocks on a dead link (rosgraph's and rospy's own calls have no time limit).
+    Each call (the master's ``lookupNode``, the node's ``getPid``) waits at most ``timeout`` seconds, so this
+    never blocks on a dead link (rosgraph's and rospy's own calls have no time limit).
+
+    Args:
+        uri: where the node was seen before: it is asked there first, and the master only when it does not
+            answer there (so a node on this host stays reachable while the master's host is cut off, and a
+            node that restarted is found at its new address).
 
     Returns:
         Reachability.
     """
     caller = rospy.get_name()
+    if uri is not None:
+        state, detail = _ask_node(uri, caller, timeout)
+        if state == "ok":
+            return Reachability("ok", uri, detail)
     master_uri = rosgraph.get_master_uri()
     try:
-        code, msg, uri = xmlrpc.client.ServerProxy(master_uri, transport=_TimeoutTransport(timeout)).lookupNode(
+        code, msg, found = xmlrpc.client.ServerProxy(master_uri, transport=_TimeoutTransport(timeout)).lookupNode(
             caller, node)
     except (OSError, http.client.HTTPException, xmlrpc.client.Error) as exc:
-        return Reachability("no_master", None, f"the ROS master at {master_uri}: {_xmlrpc_failure(exc, timeout)[1]}")
+        no_master = f"the ROS master at {master_uri}: {_xmlrpc_failure(exc, timeout)[1]}"
+        if uri is None:
+            return Reachability("no_master", None, no_master)
+        return Reachability(state, uri, f"{detail}; {no_master}")
     if code != 1:
         return Reachability("unregistered", None, msg)
-    try:
-        xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout)).getPid(caller)
-    except xmlrpc.client.Error as exc:  # it answered, with an error: it is there
-        return Reachability("ok", uri, str(exc))
-    except (OSError, http.client.HTTPException) as exc:
-        state, text = _xmlrpc_failure(exc, timeout)
-        return Reachability(state, uri, text)
-    return Reachability("ok", uri, "")
+    if found != uri:
+        state, detail = _ask_node(found, caller, timeout)
+    return Reachability(state, found, detail)
 
 
 def publisher_lists_subscriber(publisher_node, topic, subscriber=None):
