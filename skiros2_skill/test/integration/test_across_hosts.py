@@ -39,7 +39,7 @@ class Stack:
         self.a, self.b = net.host("host-a"), net.host("host-b")
         self.a_launch, self.b_launch = a_launch, b_launch
         self.acknowledged = []
-        self.robot_id = None
+        self.robot_id = None  # the robot of host B's manager, as its skills see it
 
     def skill(self, *args, timeout=LONG):
         """``rosrun skiros2_skill skill ARGS --manager test_robot`` on host A, to its end."""
@@ -121,6 +121,8 @@ def stack(tmp_path_factory):
         assert listed.returncode == 0, (listed.stderr, b_launch.output()[-3000:], a_launch.output()[-3000:])
         assert all(f"  {s} (" in listed.stdout for s in SKILLS), listed.stdout
         wait_output(a_launch, rf"skill manager /{ROBOT} active")  # the task manager found it
+        stack.robot_id, label = stack.who_am_i()
+        assert label == f"skiros:{ROBOT}"
         yield stack
     finally:
         net.close()
@@ -137,8 +139,7 @@ def test_nodes_name_themselves_as_their_host_says(stack):
 
 
 def test_a_task_runs_end_to_end_across_the_hosts(stack):
-    stack.robot_id, label = stack.who_am_i()
-    assert label == f"skiros:{ROBOT}"
+    assert stack.robot_id.startswith("cora:Robot-")                # who_am_i ran on B with its robot (fixture)
     stack.mark("before-cuts")
     assert stack.marks() == ["before-cuts"]
 
@@ -146,6 +147,10 @@ def test_a_task_runs_end_to_end_across_the_hosts(stack):
 @pytest.mark.parametrize("mode", ["cable", "ifdown"])
 def test_a_task_outlives_a_cut_of_the_link(stack, mode):
     # the write of `mark` comes 3 s into the task: inside the cut, so it waits for the link
+    # on host B, a user follows a local task through the cut (the master is on the other side of it)
+    local = stack.b.start(["rosrun", "skiros2_skill", "skill", "run", "wait", f"Duration={CUT_SECONDS + 4:g}",
+                           "--manager", ROBOT, "--wait", "60"], f"local_wait_{mode}")
+    wait_output(local, r"wait: Running")
     cli = stack.start_skill(f"mark_{mode}", "mark", "Target=skiros:Scene-0", f"Mark=during-{mode}", "Duration=3")
     tid = wait_output(cli, r"task (\d+) on /test_robot").group(1)
     wait_output(cli, r"mark: Running")
@@ -165,6 +170,7 @@ def test_a_task_outlives_a_cut_of_the_link(stack, mode):
     if "connection to /test_robot lost" in out:                  # the CLI noticed the cut: it says it is over
         assert "/test_robot answers again" in out, out
     stack.acknowledged.append(f"during-{mode}")
+    assert finished(local) == 0 and "connection to /test_robot lost" not in local.output(), local.output()
     # the manager is usable again, and sees what host A changed while it was cut off (its cache follows the world
     # model's change stream, which resumes when TCP retransmits: some seconds after the restore at most)
     seen = []
