@@ -14,6 +14,7 @@ one and what to start; a request the server rejected carries the server's messag
 import ast
 import os
 import re
+import socket
 import threading
 import time
 
@@ -90,6 +91,29 @@ def wait_for_services(names, timeout):
             raise
         except rospy.ROSException:
             raise WmException(missing_service_message(resolved, timeout), service=resolved) from None
+
+
+DEAD_PEER_TIMEOUT = float(os.environ.get("SKIROS2_WM_DEAD_PEER_TIMEOUT", "10.0"))
+"""Seconds after which a persistent connection to a server that stopped answering on the network (a cut link, a
+powered-off machine) is given up, instead of TCP's ~15 minutes: the call then fails (and reconnects). A server
+that is alive but slow is not affected (its machine acknowledges the packets)."""
+
+
+def _bound_dead_peer_wait(proxy):
+    """Keepalive probes every 2 s and ``TCP_USER_TIMEOUT`` on a persistent proxy's connection (once)."""
+    transport = getattr(proxy, "transport", None)
+    sock = getattr(transport, "socket", None)
+    if sock is None or getattr(transport, "_skiros2_bounded", False):
+        return
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_KEEPALIVE, 1)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_KEEPIDLE, 2)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_KEEPINTVL, 2)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_KEEPCNT, 3)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_USER_TIMEOUT, int(DEAD_PEER_TIMEOUT * 1000))
+    except (OSError, AttributeError):  # not Linux, or a socket that is already gone: rospy's defaults stay
+        return
+    transport._skiros2_bounded = True
 
 
 class _ConnectionLost(Exception):
@@ -184,7 +208,10 @@ class ServiceClient:
                 self._proxy = rospy.ServiceProxy(self.resolved_name, self._class, persistent=True)
             proxy = self._proxy
         try:
-            return proxy.call(request)
+            response = proxy.call(request)
+            if self._persistent:
+                _bound_dead_peer_wait(proxy)
+            return response
         except rospy.ServiceException as e:
             text = server_message(str(e))
             if text is None:
