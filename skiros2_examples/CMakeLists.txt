@@ -1,13 +1,23 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(skiros2_examples)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS message_generation actionlib_msgs geometry_msgs std_msgs)
 catkin_python_setup()
 
-catkin_package()
+# The simulator's actions and services (control_msgs is not available on Debian: these are its own)
+add_action_files(FILES MoveArm.action MoveJoints.action Gripper.action)
+add_service_files(FILES SetObjectPose.srv)
+generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
 
-# The example's ontologies and scenes (owl/, the world model's workspace_dir) and its launch files
-install(DIRECTORY launch owl DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_package(CATKIN_DEPENDS message_runtime actionlib_msgs geometry_msgs std_msgs)
+
+# The pybullet simulator node and its tools (rosrun skiros2_examples <name>)
+catkin_install_python(PROGRAMS nodes/pybullet_sim nodes/mobile_panda_urdf
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# The example's ontologies and scenes (owl/, the world model's workspace_dir), the simulator's worlds and the
+# launch files
+install(DIRECTORY launch owl worlds DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(roslaunch REQUIRED)

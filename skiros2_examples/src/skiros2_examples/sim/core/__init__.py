@@ -1,0 +1,1 @@
+"""The simulator's plain-Python core (no rospy): world files, robot URDF, simulation, controllers, grasps."""
