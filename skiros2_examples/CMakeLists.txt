@@ -12,12 +12,13 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
 catkin_package(CATKIN_DEPENDS message_runtime actionlib_msgs geometry_msgs std_msgs)
 
 # The pybullet simulator node and its tools (rosrun skiros2_examples <name>)
-catkin_install_python(PROGRAMS nodes/pybullet_sim nodes/mobile_panda_urdf
+catkin_install_python(PROGRAMS nodes/pybullet_sim nodes/mobile_panda_urdf nodes/pick_place_runner nodes/stop_guard
+  scripts/world_to_scene
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The example's ontologies and scenes (owl/, the world model's workspace_dir), the simulator's worlds and the
 # launch files
-install(DIRECTORY launch owl worlds DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch owl worlds config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(roslaunch REQUIRED)

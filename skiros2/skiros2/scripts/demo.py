@@ -1,6 +1,13 @@
-"""The SkiROS2 demo, headless: a world model and a skill manager, a scene, a skill with an inferred parameter,
-then task planning: the task manager plans a goal with the planning example's skills (skiros2_examples), and the
-task_plan skill runs the plan.
+"""The SkiROS2 demo, headless.
+
+Default: use case A of the SkiROS2 paper on the pybullet simulator (skiros2_examples/launch/pick_place_sim.launch):
+a mobile Panda is given the goal "the red cube in tray_b"; the task manager plans drive, pick, drive, place from
+the world model, the skill manager runs the plan on the simulated robot, and the demo runner checks the result in
+the simulation and in the world model. The last line is the runner's "RESULT: success ..." or
+"RESULT: failure ..."; the exit code is the runner's (0 success, 1 failure, 2 the system did not come up).
+
+--quick: the quick tour without a simulator: a world model and a skill manager, a scene, a skill with an inferred
+parameter, then task planning with the planning example's fake skills (skiros2_examples) and the task_plan skill.
 
 Started by demo.sh (which sets up the workspace first). Everything runs on a private roscore on a free
 port and is stopped at the end; pass --keep to leave it running until Ctrl-C.
@@ -150,9 +157,40 @@ def plan_and_run(env, wmi, goal, cube):
          f"SELECT ?location WHERE {{ {robot.id} skiros:at ?location . }}"], env)
 
 
+def simulation_demo(master, logs, started, args):
+    """Use case A (or B) on the simulator; returns the demo runner's exit code."""
+    env = master.env
+    launch = ["roslaunch", "--wait", "skiros2_examples", "pick_place_sim.launch", "runner:=false",
+              f"gui:={str(args.gui).lower()}", f"obstacle:={str(args.obstacle).lower()}"]
+    step("Starting the simulator (pybullet, headless{}), the world model, the skill manager of mobile_panda "
+         "with the simulator's skills, the task manager and the stop guard".format(" + window" if args.gui else ""))
+    system = NodeProcess(launch, env, os.path.join(logs, "pick_place_sim.launch.log")).start()
+    started.append(system)
+    print(f"logs: {system.log_path}", flush=True)
+    step(f"The demo runner: goal {args.goal}, mode {args.mode}")
+    runner = subprocess.Popen(["rosrun", "skiros2_examples", "pick_place_runner", f"_goal:={args.goal}",
+                               f"_mode:={args.mode}"], env=env)
+    while runner.poll() is None:
+        if not system.alive():
+            runner.terminate()
+            runner.wait(10)
+            tail = "\n".join(system.output().splitlines()[-15:])
+            print(f"{tail}\nRESULT: failure: the simulation system exited (log: {system.log_path})", flush=True)
+            return 1
+        time.sleep(0.2)
+    return runner.returncode
+
+
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="the quick tour without a simulator (fake skills)")
     parser.add_argument("--keep", action="store_true", help="leave everything running until Ctrl-C")
+    parser.add_argument("--gui", action="store_true", help="simulator: RViz and the pybullet window (needs a display)")
+    parser.add_argument("--goal", default="(skiros:contain tray_b cube_red)",
+                        help="simulator: the goal (element labels may stand for ids; default: %(default)s)")
+    parser.add_argument("--mode", choices=("plan", "recover", "stop"), default="plan",
+                        help="simulator: plan (use case A), recover or stop (use case B; see pick_place_sim.launch)")
+    parser.add_argument("--obstacle", action="store_true", help="simulator: a board in the way of placing (use case B)")
     args = parser.parse_args()
     # SIGTERM (kill, timeout) stops the demo like Ctrl-C: everything it started is stopped.
     signal.signal(signal.SIGTERM, signal.default_int_handler)
@@ -160,15 +198,19 @@ def main():
     master = RosMaster(os.path.join(logs, "ros_home")).start()
     started = []
     try:
-        demo(master, logs, started)
-        step("Demo done")
+        if args.quick:
+            demo(master, logs, started)
+            step("Demo done")
+            code = 0
+        else:
+            code = simulation_demo(master, logs, started, args)
         if args.keep:
             print(f"Everything keeps running on ROS_MASTER_URI={master.uri}; Ctrl-C to stop.")
             while True:
                 time.sleep(1)
-        return 0
+        return code
     except RuntimeError as e:
-        print(f"\nDEMO FAILED: {e}\nLogs are in {logs}", file=sys.stderr)
+        print(f"\nLogs are in {logs}\nRESULT: failure: {e}", flush=True)
         return 1
     except KeyboardInterrupt:
         return 0

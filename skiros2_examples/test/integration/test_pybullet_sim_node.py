@@ -115,12 +115,13 @@ def test_pick_drive_and_place_through_the_actions(robot):
     assert res.final_pose.pose.position.z > 0.75
     state, text, res = robot.send(robot.joints, MoveJointsGoal(named_configuration="carry"))
     assert state == SUCCEEDED and len(res.positions) == 7, text
+    import rospy
+
+    rospy.sleep(0.3)  # at rest: the objects' tf (30 Hz) and the robot's (100 Hz) describe the same moment
     held_in_hand = robot.where("cube_red", f"{NS[1:]}/panda_grasptarget")
     state, text, _ = robot.send(robot.base, MoveBaseGoal(target_pose=pose_stamped("map", -0.3, -0.45, 0, yaw_q(-1.5708))))
     assert state == SUCCEEDED, text
-    import rospy
-
-    rospy.sleep(0.3)  # the objects' tf comes at 30 Hz of wall time
+    rospy.sleep(0.3)
     after_drive = robot.where("cube_red", f"{NS[1:]}/panda_grasptarget")
     assert math.dist(held_in_hand, after_drive) < 0.005
     assert robot.where("cube_red")[1] < -0.5

@@ -116,11 +116,11 @@ def test_a_grasped_cube_stays_in_the_hand_through_a_drive_and_is_released_by_ope
     after = sr.relative(robot.tool_pose(), sim.pose("cube_red"))
     assert math.dist(held[0], after[0]) < 0.005, (held, after)
     assert sim.pose("cube_red")[0][1] < -0.5          # it came along to the other side
-    height = sim.pose("cube_red")[0][2]
     opened = run(sim, motions.GripperMotion(robot, sim.grasps, 0.08))
     assert opened.status == motions.SUCCEEDED and opened.result[3] == ""
-    sim.run(1.0)
-    assert sim.pose("cube_red")[0][2] < height - 0.05   # released in the air above the table: it fell
+    (x, y, z), q = robot.tool_pose()
+    assert run(sim, motions.ArmLineMotion(robot, ((x, y, z + 0.1), q), speed=0.2)).status == "succeeded"
+    assert math.dist(robot.tool_pose()[0], sim.pose("cube_red")[0]) > 0.08   # released: it stayed behind
 
 
 def test_closing_on_nothing_holds_nothing(sim):

@@ -223,7 +223,7 @@ class ArmLineMotion(Motion):
 
     channel = "arm"
 
-    def __init__(self, robot, target, speed=0.1, turn_speed=0.8, hard_force_limit=None, tolerance=(0.002, 0.02),
+    def __init__(self, robot, target, speed=0.1, turn_speed=0.8, hard_force_limit=None, tolerance=(0.005, 0.03),
                  ik_rate=25.0, reach_tolerance=(0.005, 0.02)):
         super().__init__(robot, hard_force_limit)
         self.target = (tuple(target[0]), sr.q_normalize(target[1]))

@@ -92,7 +92,7 @@ class MobilePanda:
         p.enableJointForceTorqueSensor(body, self.sensor_joint, True)
         self.wrench = WrenchSensor()
         for j in self.finger_joints:
-            p.changeDynamics(body, j, lateralFriction=1.5, spinningFriction=0.01)
+            p.changeDynamics(body, j, lateralFriction=0.6, spinningFriction=0.01)
         self.base_target = [0.0, 0.0, 0.0]
         self.arm_target = list(CARRY)
         self.finger_target = FINGER_MAX_WIDTH / 2

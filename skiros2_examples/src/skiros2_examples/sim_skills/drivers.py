@@ -1,0 +1,84 @@
+"""The skills' connections to the robot's drivers, shared in the skill manager's process: one action client per
+action, one subscriber per topic (latest message), one service proxy per service, one tf buffer.
+
+A skill that starts again finds its client connected (no wait for the server at every start), and several
+skills of one robot talk to the same driver. Drivers are named by the devices' ``skiros:DriverAddress`` in the
+world model (e.g. the arm's ``/mobile_panda/arm``).
+"""
+
+import threading
+
+__all__ = ["action_client", "driver_address", "latest", "service", "tf_buffer"]
+
+_lock = threading.Lock()
+_clients = {}
+_subscribers = {}
+_services = {}
+_tf = []
+
+
+def driver_address(element):
+    """The ``skiros:DriverAddress`` of a device element.
+
+    Raises:
+        ValueError: the element has none (the robot description must give it).
+    """
+    if element is None or not element.hasProperty("skiros:DriverAddress", not_none=True):
+        what = f"{element.id} ({element.label})" if element is not None else "the device"
+        raise ValueError(f"{what} has no skiros:DriverAddress: the robot description must name its driver")
+    return element.getProperty("skiros:DriverAddress").value
+
+
+def action_client(name, action_type):
+    """The process's ``actionlib.SimpleActionClient`` of the action ``name``."""
+    import actionlib
+
+    with _lock:
+        client = _clients.get(name)
+        if client is None:
+            client = _clients[name] = actionlib.SimpleActionClient(name, action_type)
+        return client
+
+
+class _Latest:
+    def __init__(self, topic, msg_type):
+        import rospy
+
+        self.msg = None
+        self.count = 0
+        self.sub = rospy.Subscriber(topic, msg_type, self._on_msg, queue_size=1)
+
+    def _on_msg(self, msg):
+        self.msg = msg
+        self.count += 1
+
+
+def latest(topic, msg_type):
+    """An object whose ``msg`` is the latest message on ``topic`` (None until one arrived)."""
+    with _lock:
+        sub = _subscribers.get(topic)
+        if sub is None:
+            sub = _subscribers[topic] = _Latest(topic, msg_type)
+        return sub
+
+
+def service(name, srv_type):
+    """The process's ``rospy.ServiceProxy`` of ``name`` (it connects at each call: a restarted node is found)."""
+    import rospy
+
+    with _lock:
+        proxy = _services.get(name)
+        if proxy is None:
+            proxy = _services[name] = rospy.ServiceProxy(name, srv_type)
+        return proxy
+
+
+def tf_buffer():
+    """The process's tf2 buffer (with its listener, made at the first call)."""
+    import tf2_ros
+
+    with _lock:
+        if not _tf:
+            buffer = tf2_ros.Buffer()
+            _tf.append((buffer, tf2_ros.TransformListener(buffer)))
+        return _tf[0][0]
