@@ -21,6 +21,7 @@ description        parameters (plus the implicit ``Robot``)                     
 """
 
 import math
+import time
 
 from actionlib_msgs.msg import GoalStatus
 
@@ -184,6 +185,32 @@ class ArmMoveAbove(_ArmDescription):
 
 
 class _arm_action(_DriverAction):
+    """An arm motion. When the driver stops it for contact (its hard force limit), the arm holds where it stopped
+    and the skill goes on running for ``CONTACT_GRACE`` seconds, so that the hold condition of the skill that
+    watches the force (``place``: the arm's ``skiros:Force``, kept by ``monitor_force``) is what ends it, with
+    its own code; a skill without such a condition then fails with the driver's message."""
+
+    CONTACT_GRACE = 0.5
+
+    def onStart(self):
+        self._contact = None
+        return super().onStart()
+
+    def onDone(self, status, result):
+        text = self.client.get_goal_status_text()
+        if status == GoalStatus.ABORTED and text.startswith("contact force"):
+            self._contact = (time.monotonic(), text)
+            return self.step(f"stopped by contact: {text}")
+        return super().onDone(status, result)
+
+    def execute(self):
+        if self._contact is not None:
+            since, text = self._contact
+            if time.monotonic() - since > self.CONTACT_GRACE:
+                return self.fail(f"{self._action}: {text}", _STEP_ERROR)
+            return self.step(f"stopped by contact: {text}")
+        return super().execute()
+
     @property
     def action_type(self):
         from skiros2_examples.msg import MoveArmAction
@@ -495,10 +522,11 @@ class locate(PrimitiveBase):
                 return self.fail(f"{obj.label} is not in the camera's view ({distance:.2f} m away, "
                                  f"{math.degrees(angle):.0f} degrees off its axis)", _STEP_ERROR)
             t, r = in_container.translation, in_container.rotation
-            size = [_prop(container, f"skiros:Size{a}", 0.0) for a in "XY"]
-            if any(abs(v) > s / 2 + 0.01 for v, s in zip((t.x, t.y), size, strict=True) if s):
-                return self.fail(f"{obj.label} is not in {container.label} ({t.x:.2f}, {t.y:.2f} from its centre)",
-                                 _STEP_ERROR)
+            size = [_prop(container, f"skiros:Size{a}", 0.0) for a in "XYZ"]
+            outside = any(abs(v) > s / 2 + 0.01 for v, s in zip((t.x, t.y), size[:2], strict=True) if s)
+            if outside or (size[2] and not -0.01 < t.z < size[2] + 0.02):
+                return self.fail(f"{obj.label} is not in {container.label} (at {t.x:.2f}, {t.y:.2f}, {t.z:.2f} in "
+                                 "its frame)", _STEP_ERROR)
             if not obj.hasRelation(container.id, "skiros:contain", "-1"):
                 return self.fail(f"the world model does not have {obj.label} in {container.label}", _STEP_ERROR)
             obj.setData(":Position", [t.x, t.y, t.z])

@@ -6,8 +6,9 @@ On the master of ROS_MASTER_URI, until SIGINT/SIGTERM, it records (times are the
   wrench    [t, |force|] of /<robot>/arm/wrench
   ticks     [t] of /<robot>/tick_rate (one per tick of the skill manager)
   progress  [t, task_id, label, state, code, message] of /<robot>/monitor, when a node's state or code changes
-  held      {object: [t, distance to the tool]} at 20 Hz (tf: the object's frame in <robot>/panda_grasptarget)
-  where     {object: [t, x, y, z]} at 20 Hz (tf: the object's frame in map)
+  held      {object: [t, distance to the tool]} at 20 Hz (tf: the object's frame in <robot>/panda_grasptarget, at
+            the time of the object's last tf sample)
+  where     {object: [t, x, y, z]} at 20 Hz (tf: the object's frame in map, its last sample)
 and writes them as JSON when it stops. It prints "recording" once it is subscribed.
 """
 
@@ -65,16 +66,16 @@ def main():
     while not stop.wait(0.05):
         now = time.monotonic()
         for o in objects:
-            for key, parent in (("held", f"{robot}/panda_grasptarget"), ("where", "map")):
-                try:
-                    t = buffer.lookup_transform(parent, o, rospy.Time(0)).transform.translation
-                except Exception:  # not on tf (yet)
-                    continue
-                with lock:
-                    if key == "held":
-                        data[key][o].append([now, math.sqrt(t.x * t.x + t.y * t.y + t.z * t.z)])
-                    else:
-                        data[key][o].append([now, t.x, t.y, t.z])
+            try:  # at the time of the object's last sample: the robot's links (100 Hz) are interpolated, not it
+                stamp = buffer.get_latest_common_time("map", o)
+                w = buffer.lookup_transform("map", o, stamp).transform.translation
+                h = buffer.lookup_transform_full(f"{robot}/panda_grasptarget", stamp, o, stamp, "map",
+                                                 rospy.Duration(0.1)).transform.translation
+            except Exception:  # not on tf (yet)
+                continue
+            with lock:
+                data["where"][o].append([now, w.x, w.y, w.z])
+                data["held"][o].append([now, math.sqrt(h.x * h.x + h.y * h.y + h.z * h.z)])
     for s in subs:
         s.unregister()
     with lock, open(out, "w") as f:

@@ -325,6 +325,8 @@ class GripperMotion(Motion):
             self.stalled = not reached
             if self.closing:
                 held = self.grasps.attach(self.robot)
+                if held:  # the constraint holds it now: stop squeezing (no penetration to kick it out at release)
+                    self.robot.finger_target = max(width / 2 - 0.0005, 0.0)
                 what = f"holding {held}" if held else "nothing between the fingers"
                 self.finish(SUCCEEDED, f"closed to {width * 1000:.1f} mm, {what}")
             else:
