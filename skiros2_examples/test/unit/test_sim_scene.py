@@ -15,7 +15,7 @@ from skiros2_std_reasoners import spatial_relations as sr
 HERE = os.path.dirname(os.path.abspath(__file__))
 PACKAGE = os.path.join(HERE, "..", "..")
 SKIROS = Namespace("http://rvmi.aau.dk/ontologies/skiros.owl#")
-SCENES = {"pick_place.yaml": "pick_place_scene.turtle"}
+SCENES = {"pick_place.yaml": "pick_place_scene.turtle", "two_robots.yaml": "two_robots_scene.turtle"}
 
 
 def world(name):

@@ -14,6 +14,10 @@ Parameters:
   ~goal        the goal, in the task manager's syntax; element labels (cube_red, tray_b) may stand for ids
                (default: (skiros:contain tray_b cube_red))
   ~robot       the robot, i.e. its skill manager (default mobile_panda)
+  ~robots, ~goals  several robots at the same time, one goal each (lists; instead of ~robot and ~goal)
+  ~planner     task_manager (default: the task manager plans), or sequence (for one skiros:contain goal: drive
+               to the object, pick it, drive to the container, place it; the robot's own arm): the task
+               manager plans for the first robot that can, so robots working side by side get sequences
   ~mode        plan (use case A: run the plan), recover (use case B: the plan's place steps become
                place_or_recover: a failed place puts the object in a safe tray), stop (use case B: Stop the task
                ~stop_after seconds after the robot picked the object; the stop guard must then put it down in a
@@ -57,17 +61,20 @@ def say(text):
 class Runner:
     """One run of a goal on one simulated robot (see the module documentation)."""
 
-    def __init__(self, goal, robot, mode="plan", timeout=180.0, startup_timeout=120.0, stop_after=1.0):
+    def __init__(self, goal, robot, mode="plan", timeout=180.0, startup_timeout=120.0, stop_after=1.0,
+                 planner="task_manager", prefix=""):
         if mode not in ("plan", "recover", "stop"):
             raise ValueError(f"unknown mode '{mode}' (plan, recover or stop)")
-        self.goal, self.robot_name, self.mode = goal, robot, mode
+        if planner not in ("task_manager", "sequence"):
+            raise ValueError(f"unknown planner '{planner}' (task_manager or sequence)")
+        self.goal, self.robot_name, self.mode, self.planner, self.prefix = goal, robot, mode, planner, prefix
         self.timeout, self.startup_timeout, self.stop_after = timeout, startup_timeout, stop_after
         self.t0 = time.monotonic()
         self._seen = {}
         self.failures = []   # (skill label, message) of the skills that failed, in order
 
     def stamp(self):
-        return f"[{time.monotonic() - self.t0:6.1f} s]"
+        return f"[{time.monotonic() - self.t0:6.1f} s]{self.prefix}"
 
     # --- start-up ------------------------------------------------------------------------------------
     def _deadline_left(self, what):
@@ -152,6 +159,35 @@ class Runner:
             raise RuntimeError(f"no plan: {result.progress_message}")
         steps = deserialize_skill(result.progress_message).children
         say(f"{self.stamp()} the plan ({len(steps)} steps):")
+        for i, holder in enumerate(steps, 1):
+            say(f"    {i}. {self.describe(holder)}")
+        return steps
+
+    def sequence(self, goal):
+        """Drive, pick, drive, place for the goal's one skiros:contain fact, with this robot's own arm."""
+        facts = _CONTAIN.findall(goal)
+        if len(facts) != 1:
+            raise RuntimeError(f"the sequence planner takes one (skiros:contain <container> <object>) goal, not {goal}")
+        container, obj = (self.wmi.get_element(e) for e in facts[0])
+        sources = [r["src"] for r in obj.getRelations(pred="skiros:contain", obj="-1")]
+        if not sources:
+            raise RuntimeError(f"the world model has {obj.label} in nothing")
+        source = self.wmi.get_element(sources[0])
+        arms = [self.wmi.get_element(r["dst"]) for r in self.robot.getRelations("-1", "skiros:hasA")]
+        arm = next((a for a in arms if a.type == "rparts:ArmDevice"), None)
+        if arm is None:
+            raise RuntimeError(f"{self.robot.id} has no arm")
+        steps = []
+        for name, values in (("drive", {"TargetLocation": source}), ("pick", {"Object": obj, "Arm": arm}),
+                             ("drive", {"TargetLocation": container}),
+                             ("place", {"PlacingLocation": container, "Arm": arm})):
+            holder = self.manager.get_skill(name)
+            if holder is None:
+                raise RuntimeError(f"/{self.robot_name} has no skill {name}")
+            for key, value in values.items():
+                holder.ph[key].setValues([value])
+            steps.append(holder)
+        say(f"{self.stamp()} the sequence for {goal} ({len(steps)} steps):")
         for i, holder in enumerate(steps, 1):
             say(f"    {i}. {self.describe(holder)}")
         return steps
@@ -282,7 +318,7 @@ class Runner:
     def execute(self):
         """The whole run; returns (ok, text of the RESULT line)."""
         goal = self.resolve_goal()
-        steps = self.plan(goal)
+        steps = self.plan(goal) if self.planner == "task_manager" else self.sequence(goal)
         if self.mode == "recover":
             steps = self.recovering(steps)
         if steps:
@@ -303,29 +339,62 @@ class Runner:
         return ok, text
 
 
+def _run_all(runners):
+    """Runs each runner's ``execute`` in a thread of its own; returns [(ok, text)]."""
+    results = [None] * len(runners)
+
+    def work(i, runner):
+        try:
+            results[i] = runner.execute()
+        except (RuntimeError, ValueError) as exc:
+            results[i] = (False, str(exc))
+
+    threads = [threading.Thread(target=work, args=(i, r), daemon=True) for i, r in enumerate(runners)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return results
+
+
 def main(argv=None):
     """The node's entry point (``nodes/pick_place_runner``); returns the exit code."""
     from skiros2_common.tools.node_help import exit_if_help
 
     exit_if_help("rosrun skiros2_examples pick_place_runner [_goal:=\"(...)\"] [_robot:=mobile_panda] "
-                 "[_mode:=plan|recover|stop] [_timeout:=180]", __doc__, argv)
+                 "[_mode:=plan|recover|stop] [_planner:=task_manager|sequence] [_timeout:=180]", __doc__, argv)
     rospy.init_node("pick_place_runner", argv=argv or sys.argv, disable_signals=True)
-    runner = Runner(rospy.get_param("~goal", DEFAULT_GOAL), rospy.get_param("~robot", "mobile_panda"),
-                    rospy.get_param("~mode", "plan"), float(rospy.get_param("~timeout", 180.0)),
-                    float(rospy.get_param("~startup_timeout", 120.0)), float(rospy.get_param("~stop_after", 1.0)))
+    robots = rospy.get_param("~robots", [rospy.get_param("~robot", "mobile_panda")])
+    goals = rospy.get_param("~goals", [rospy.get_param("~goal", DEFAULT_GOAL)])
+    if len(robots) != len(goals):
+        say(f"RESULT: failure: {len(robots)} robots but {len(goals)} goals: give one goal per robot")
+        return 2
+    options = dict(mode=rospy.get_param("~mode", "plan"), timeout=float(rospy.get_param("~timeout", 180.0)),
+                   startup_timeout=float(rospy.get_param("~startup_timeout", 120.0)),
+                   stop_after=float(rospy.get_param("~stop_after", 1.0)),
+                   planner=rospy.get_param("~planner", "task_manager"))
     try:
-        runner.connect()
-    except SystemNotReady as exc:
+        runners = [Runner(g, r, prefix=f" {r}:" if len(robots) > 1 else "", **options)
+                   for r, g in zip(robots, goals, strict=True)]
+        for runner in runners:
+            runner.connect()
+    except (SystemNotReady, ValueError) as exc:
         say(f"RESULT: failure: the system is not up: {exc}")
         rospy.signal_shutdown("not ready")
         return 2
+    t0 = runners[0].t0
     try:
-        ok, text = runner.execute()
-    except (RuntimeError, ValueError) as exc:
-        ok, text = False, str(exc)
+        results = _run_all(runners)
     except KeyboardInterrupt:
-        ok, text = False, "interrupted"
-        runner.manager.preempt_all()
-    say(f"RESULT: {'success' if ok else 'failure'}: {text} ({time.monotonic() - runner.t0:.1f} s)")
+        results = [(False, "interrupted")] * len(runners)
+        for runner in runners:
+            runner.manager.preempt_all()
+    ok = all(r[0] for r in results)
+    if len(runners) == 1:
+        text = results[0][1]
+    else:
+        text = "; ".join(f"{r.robot_name}: {'success' if res[0] else 'failure'}: {res[1]}"
+                         for r, res in zip(runners, results, strict=True))
+    say(f"RESULT: {'success' if ok else 'failure'}: {text} ({time.monotonic() - t0:.1f} s)")
     rospy.signal_shutdown("done")
     return 0 if ok else 1
