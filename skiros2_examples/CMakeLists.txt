@@ -13,7 +13,7 @@ catkin_package(CATKIN_DEPENDS message_runtime actionlib_msgs geometry_msgs std_m
 
 # The pybullet simulator node and its tools (rosrun skiros2_examples <name>)
 catkin_install_python(PROGRAMS nodes/pybullet_sim nodes/mobile_panda_urdf nodes/pick_place_runner nodes/stop_guard
-  scripts/world_to_scene
+  scripts/world_to_scene scripts/scene_picture
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The example's ontologies and scenes (owl/, the world model's workspace_dir), the simulator's worlds and the
