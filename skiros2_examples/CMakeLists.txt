@@ -11,13 +11,13 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime actionlib_msgs geometry_msgs std_msgs)
 
-# The pybullet simulator node and its tools (rosrun skiros2_examples <name>)
+# The simulator node and its tools, and the action example's server (rosrun skiros2_examples <name>)
 catkin_install_python(PROGRAMS nodes/pybullet_sim nodes/mobile_panda_urdf nodes/pick_place_runner nodes/stop_guard
-  scripts/world_to_scene scripts/scene_picture
+  nodes/test_action_server scripts/world_to_scene scripts/scene_picture
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-# The example's ontologies and scenes (owl/, the world model's workspace_dir), the simulator's worlds and the
-# launch files
+# The examples' ontologies and scenes (owl/, the world model's workspace_dir), the simulator's worlds, RViz
+# configuration and the launch files
 install(DIRECTORY launch owl worlds config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

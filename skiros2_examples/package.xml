@@ -25,6 +25,7 @@
   <exec_depend>skiros2_task</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
+  <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>skiros2_msgs</exec_depend>
   <exec_depend>skiros2_common</exec_depend>
@@ -34,4 +35,5 @@
   <exec_depend>python3-pybullet-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>tf2_msgs</test_depend>
 </package>

@@ -5,7 +5,7 @@ set -euo pipefail
 
 usage() {
     cat <<'EOF'
-Usage: setup.sh [--help] [--force-build] [--quiet]
+Usage: setup.sh [--help] [--force-build] [--planners] [--quiet]
 
 Installs what the SkiROS2 workspace needs and builds it, outside the source tree:
   1. Debian packages listed in skiros2/skiros2/apt-packages.txt (with sudo when not root),
@@ -16,6 +16,8 @@ Each step is skipped when its inputs have not changed since the last run.
 
 Options:
   --force-build   rebuild even when no package or message file changed
+  --planners      also install the optional planner back ends (requirements-planners.txt: Fast Downward,
+                  GPL, ~220 MB); test.sh passes it
   --quiet         print no progress
   --help          show this text
 
@@ -29,11 +31,13 @@ EOF
 }
 
 force_build=0
+planners=0
 quiet=0
 for arg in "$@"; do
     case "$arg" in
         -h|--help) usage; exit 0 ;;
         --force-build) force_build=1 ;;
+        --planners) planners=1 ;;
         --quiet) quiet=1 ;;
         *) echo "setup.sh: unknown option '$arg' (see --help)" >&2; exit 2 ;;
     esac
@@ -86,18 +90,26 @@ fi
 
 # 2. venv with the pinned PyPI packages -----------------------------------------------------
 req=$pkg_dir/requirements.txt
-req_hash=$(sha256sum "$req" | cut -c1-16)
 if [ ! -x "$venv/bin/python3" ] || ! "$venv/bin/python3" -c 'import rospy' >/dev/null 2>&1; then
     say "creating venv $venv"
     rm -rf "$venv"
     run_logged /usr/bin/python3 -m venv --system-site-packages "$venv"
 fi
-if [ "$(cat "$venv/.skiros2-requirements" 2>/dev/null)" != "$req_hash" ]; then
-    say "installing PyPI packages into the venv (pybullet is ~100 MB)"
-    run_logged "$venv/bin/python3" -m pip install --disable-pip-version-check --no-cache-dir -r "$req"
-    echo "$req_hash" >"$venv/.skiros2-requirements"
-else
-    say "venv: requirements up to date"
+# pip_install FILE STAMP WHAT: installs the requirements FILE into the venv unless STAMP holds its hash.
+pip_install() {
+    local hash
+    hash=$(sha256sum "$1" | cut -c1-16)
+    if [ "$(cat "$venv/$2" 2>/dev/null)" != "$hash" ]; then
+        say "installing $3 into the venv"
+        run_logged "$venv/bin/python3" -m pip install --disable-pip-version-check --no-cache-dir -r "$1"
+        echo "$hash" >"$venv/$2"
+    else
+        say "venv: $3 up to date"
+    fi
+}
+pip_install "$req" .skiros2-requirements "the PyPI packages (pybullet is ~100 MB)"
+if [ "$planners" = 1 ]; then
+    pip_install "$pkg_dir/requirements-planners.txt" .skiros2-planners "the optional planners (Fast Downward, ~60 MB)"
 fi
 
 # 3. catkin build ---------------------------------------------------------------------------
