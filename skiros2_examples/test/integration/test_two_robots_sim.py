@@ -10,7 +10,7 @@ ROBOTS = ("mobile_panda", "mobile_panda_2")
 
 def _span(progress):
     """(first start, last end) of the robot's task: its first skill running, its last skill done."""
-    times = [t for t, _task, label, state, _code, _msg in progress if label in ("drive", "place") and state in (1, 3)]
+    times = [t for t, _task, label, state, _code, _msg, _tick in progress if label in ("drive", "place") and state in (1, 3)]
     return min(times), max(times)
 
 

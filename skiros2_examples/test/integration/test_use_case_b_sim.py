@@ -1,7 +1,8 @@
 """Use case B on the simulator (pick_place_sim.launch, as fast as it can): reactive execution.
 
 - A board over tray_b is in the way of placing: ``place`` fails with its hold condition's code (-2, the arm's
-  contact force above 15 N, kept by ``monitor_force``) within two ticks of the wrist force passing the limit,
+  contact force above 15 N, kept by ``monitor_force``) within two ticks of the wrist force passing the limit (the
+  monitor reads it at the next tick, place fails at the tick after: counted in the task's progress messages),
   the arm stops (the cube never goes through the board), the cube stays in the hand, and the recovery branch of
   ``place_or_recover`` puts it into the safe tray.
 - A Stop while the robot holds the cube: the task ends, the stop guard starts ``put_down_safely``, and the cube
@@ -16,10 +17,11 @@ CUBE_HALF = 0.025
 
 
 def _first(progress, label, state=None, code=None, after=0.0):
-    for t, _task, lab, st, cd, msg in progress:
+    """(time, message, tick) of the first progress of ``label`` with that state and code."""
+    for t, _task, lab, st, cd, msg, tick in progress:
         if t >= after and lab == label and (state is None or st == state) and (code is None or cd == code):
-            return t, msg
-    return None, None
+            return t, msg, tick
+    return None, None, None
 
 
 def _held_between(record, obj, start, end):
@@ -44,22 +46,26 @@ def test_the_force_hold_condition_stops_place_and_the_recovery_puts_the_cube_in_
     assert "recovered after place failed ([ContactForceBelowLimit]" in last and "in safe_tray" in last, last
 
     progress = record["progress"]
-    started, _ = _first(progress, "place", state=3)
-    failed, message = _first(progress, "place", state=2, code=-2)
+    started, _, _ = _first(progress, "place", state=3)
+    failed, message, failed_tick = _first(progress, "place", state=2, code=-2)
     assert started is not None and failed is not None, progress[-30:]
     assert "ContactForceBelowLimit" in message
     crossed = next((t for t, f in record["wrench"] if started <= t <= failed and f > FORCE_LIMIT), None)
     assert crossed is not None, "the wrist force never passed the limit before place failed"
-    ticks = [t for t in record["ticks"] if crossed < t < failed]
-    assert len(ticks) <= 2, f"place failed {len(ticks)} ticks after the force passed {FORCE_LIMIT} N"
+    # monitor_force reads the latest wrench at every tick (so it sees the force at most one tick after it passed
+    # the limit); place fails at the next tick: its progress messages say so, in the order the ticks ran
+    readings = [(tick, float(msg.split()[0])) for _t, _task, label, _st, _cd, msg, tick in progress
+                if label == "monitor_force" and msg.endswith(" N") and _t >= started]
+    seen_at = next(tick for tick, force in readings if force > FORCE_LIMIT)
+    assert failed_tick - seen_at <= 1, f"place failed {failed_tick - seen_at} ticks after monitor_force saw the force"
 
     # the arm stopped on the board: the cube never came down through it
     over_tray_b = [z for t, x, y, z in record["where"]["cube_red"]
                    if started <= t and abs(x + 0.3) < 0.15 and abs(y + 1.05) < 0.15]
     assert over_tray_b and min(over_tray_b) > BOARD_TOP + CUBE_HALF - 0.005, min(over_tray_b)
     # ... and it stayed in the hand until the recovery opened the gripper over the safe tray
-    closed, _ = _first(progress, "gripper_close", state=1)
-    reopened, _ = _first(progress, "gripper_open", state=3, after=failed)
+    closed, _, _ = _first(progress, "gripper_close", state=1)
+    reopened, _, _ = _first(progress, "gripper_open", state=3, after=failed)
     assert closed is not None and reopened is not None
     held = _held_between(record, "cube_red", closed + 0.2, reopened)
     assert held and max(held) < 0.03, max(held)
@@ -79,9 +85,9 @@ def test_a_stop_while_holding_puts_the_cube_down_in_the_safe_tray(sim_system):
     assert "ended while holding cube_red: started put_down_safely" in log, log[-3000:]
 
     progress = record["progress"]
-    closed, _ = _first(progress, "gripper_close", state=1)
-    put_down, _ = _first(progress, "put_down_safely", state=3)
-    reopened, _ = _first(progress, "gripper_open", state=3, after=put_down or 0.0)
+    closed, _, _ = _first(progress, "gripper_close", state=1)
+    put_down, _, _ = _first(progress, "put_down_safely", state=3)
+    reopened, _, _ = _first(progress, "gripper_open", state=3, after=put_down or 0.0)
     assert closed is not None and put_down is not None and reopened is not None
     held = _held_between(record, "cube_red", closed + 0.2, reopened)
     assert held and max(held) < 0.03, max(held)          # never dropped

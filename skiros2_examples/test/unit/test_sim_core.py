@@ -8,11 +8,11 @@ import os
 
 import pytest
 
+from skiros2_common.core import geometry as geo
 from skiros2_examples.sim.core import motions
 from skiros2_examples.sim.core.arm_ik import CARRY
 from skiros2_examples.sim.core.robot_urdf import mobile_panda_urdf
 from skiros2_examples.sim.core.world import load_world
-from skiros2_std_reasoners import spatial_relations as sr
 
 WORLD = os.path.join(os.path.dirname(__file__), "..", "..", "worlds", "pick_place.yaml")
 DOWN = (1.0, 0.0, 0.0, 0.0)   # the tool pointing down
@@ -45,7 +45,7 @@ def run(sim, motion, limit=20.0):
 
 
 def down(yaw):
-    return sr.q_multiply(sr.quaternion_from_euler(0.0, 0.0, yaw), DOWN)
+    return geo.q_multiply(geo.quaternion_from_euler(0.0, 0.0, yaw), DOWN)
 
 
 def at_workstation_a(sim):
@@ -57,7 +57,7 @@ def at_workstation_a(sim):
 def grasp_the_cube(sim):
     robot = at_workstation_a(sim)
     (x, y, z), q = sim.pose("cube_red")
-    yaw = sr.euler_from_quaternion(q)[2]
+    yaw = geo.euler_from_quaternion(q)[2]
     assert run(sim, motions.ArmLineMotion(robot, ((x, y, z + 0.1), down(yaw)), speed=0.25)).status == "succeeded"
     assert run(sim, motions.ArmLineMotion(robot, ((x, y, z), down(yaw)), speed=0.05)).status == "succeeded"
     close = run(sim, motions.GripperMotion(robot, sim.grasps, 0.0, 40.0))
@@ -88,7 +88,7 @@ def test_the_arm_reaches_a_pose_within_5_mm(sim):
     assert motion.status == motions.SUCCEEDED, motion.message
     position, orientation = robot.tool_pose()
     assert math.dist(position, target[0]) < 0.005
-    assert sr.q_angle(sr.q_multiply(sr.q_conjugate(orientation), target[1])) < 0.02
+    assert geo.q_angle(geo.q_multiply(geo.q_conjugate(orientation), target[1])) < 0.02
 
 
 def test_an_unreachable_pose_aborts_without_moving(sim):
@@ -109,11 +109,11 @@ def test_joint_targets_outside_the_limits_are_refused(sim):
 
 def test_a_grasped_cube_stays_in_the_hand_through_a_drive_and_is_released_by_opening(sim):
     robot = grasp_the_cube(sim)
-    held = sr.relative(robot.tool_pose(), sim.pose("cube_red"))
+    held = geo.relative(robot.tool_pose(), sim.pose("cube_red"))
     assert run(sim, motions.ArmLineMotion(robot, ((-0.3, 0.9, 0.85), down(0.0)), speed=0.2)).status == "succeeded"
     assert run(sim, motions.JointMotion(robot, CARRY)).status == motions.SUCCEEDED
     assert run(sim, motions.BaseMotion(robot, (-0.3, -0.45, -math.pi / 2))).status == motions.SUCCEEDED
-    after = sr.relative(robot.tool_pose(), sim.pose("cube_red"))
+    after = geo.relative(robot.tool_pose(), sim.pose("cube_red"))
     assert math.dist(held[0], after[0]) < 0.005, (held, after)
     assert sim.pose("cube_red")[0][1] < -0.5          # it came along to the other side
     opened = run(sim, motions.GripperMotion(robot, sim.grasps, 0.08))

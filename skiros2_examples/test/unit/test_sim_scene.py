@@ -8,9 +8,9 @@ import pytest
 from rdflib import Graph, Namespace, URIRef
 from rdflib.compare import isomorphic
 
+from skiros2_common.core import geometry as geo
 from skiros2_examples.sim.core.scene_turtle import scene_from_world, scene_ids
 from skiros2_examples.sim.core.world import load_world
-from skiros2_std_reasoners import spatial_relations as sr
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PACKAGE = os.path.join(HERE, "..", "..")
@@ -48,14 +48,14 @@ def test_scene_poses_compose_to_the_world_files_poses():
         base = str(graph.value(subject, SKIROS.BaseFrameId))
         while base != "map":
             parent = URIRef(SKIROS + base.split(":", 1)[1])
-            pose = sr.compose(_pose(graph, parent), pose)
+            pose = geo.compose(_pose(graph, parent), pose)
             base = str(graph.value(parent, SKIROS.BaseFrameId))
         if name.endswith("_approach"):
             expected = w.find(name[: -len("_approach")]).approach.pose()
         else:
             expected = w.pose_in_map(name)
             assert str(graph.value(subject, SKIROS.PerceptionFrameId)) == name
-        assert math.dist(pose[0], expected[0]) < 1e-6 and sr.q_angle(sr.q_multiply(sr.q_conjugate(pose[1]),
+        assert math.dist(pose[0], expected[0]) < 1e-6 and geo.q_angle(geo.q_multiply(geo.q_conjugate(pose[1]),
                                                                                     expected[1])) < 1e-5, name
 
 
@@ -72,5 +72,5 @@ def test_the_robot_templates_start_where_the_world_files_put_the_robots():
         home = graph.value(template, SKIROS.hasStartLocation)
         (x, y, _), q = _pose(graph, home)
         assert math.dist((x, y), (start.x, start.y)) < 1e-6
-        assert abs(sr.euler_from_quaternion(q)[2] - start.yaw) < 1e-5
+        assert abs(geo.euler_from_quaternion(q)[2] - start.yaw) < 1e-5
         assert str(graph.value(template, SKIROS.LinkedToFrameId)) == f"{name}/base_link"

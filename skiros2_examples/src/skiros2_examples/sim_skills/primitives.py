@@ -25,12 +25,12 @@ import time
 
 from actionlib_msgs.msg import GoalStatus
 
+from skiros2_common.core import geometry as geo
 from skiros2_common.core.abstract_skill import SkillDescription
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.primitive import PrimitiveBase
 from skiros2_common.core.world_element import Element
 from skiros2_examples.planning_skills import Locate
-from skiros2_std_reasoners import spatial_relations as sr
 from skiros2_std_skills.action_client_primitive import PrimitiveActionClient, goal_status_name
 from skiros2_world_model.core.world_model_abstract_interface import WmException
 
@@ -155,7 +155,7 @@ class base_move_to(_DriverAction):
 
         x, y, yaw = approach_pose(self._wmi, self.params["Target"].value)
         self._where = (x, y, yaw)
-        return MoveBaseGoal(target_pose=_pose_msg(((x, y, 0.0), sr.quaternion_from_euler(0.0, 0.0, yaw))))
+        return MoveBaseGoal(target_pose=_pose_msg(((x, y, 0.0), geo.quaternion_from_euler(0.0, 0.0, yaw))))
 
     def describe_feedback(self, msg):
         p = msg.base_position.pose.position

@@ -7,15 +7,16 @@ so that a tick never waits), in map, which the simulator's drivers take.
 
 import math
 
+from skiros2_common.core import geometry as geo
+from skiros2_common.core.vocabulary import BASE_FRAME_ID, CONTAIN, FRAME_ID, HAS_A, LINKED_TO_FRAME_ID
 from skiros2_common.core.world_element import SELF
-from skiros2_std_reasoners import spatial_relations as sr
 
 __all__ = ["DOWN", "GeometryError", "approach_pose", "element_pose", "frame_of", "pose_in_map", "spatial_parent",
            "tool_down_pose", "tool_yaw"]
 
 DOWN = (1.0, 0.0, 0.0, 0.0)
 """The tool pointing down (its z axis along map's -z)."""
-SPATIAL = ("skiros:contain", "skiros:hasA")
+SPATIAL = (CONTAIN, HAS_A)
 _MAX_DEPTH = 16
 
 
@@ -35,18 +36,15 @@ def element_pose(element):
     Raises:
         GeometryError: the element has no position.
     """
-    position = [_first(element, f"skiros:Position{a}") for a in "XYZ"]
-    if not sr.is_finite(position):
+    pose = geo.element_pose(element)
+    if pose is None:
         raise GeometryError(f"{element.id} ({element.label}) has no position in the world model")
-    orientation = [_first(element, f"skiros:Orientation{a}") for a in "XYZW"]
-    if not sr.is_finite(orientation):
-        orientation = (0.0, 0.0, 0.0, 1.0)
-    return tuple(float(v) for v in position), sr.q_normalize([float(v) for v in orientation])
+    return pose
 
 
 def frame_of(element):
     """The tf frame of an element: its ``skiros:LinkedToFrameId`` if it follows one, else its FrameId (id)."""
-    return _first(element, "skiros:LinkedToFrameId") or _first(element, "skiros:FrameId") or element.id
+    return _first(element, LINKED_TO_FRAME_ID) or _first(element, FRAME_ID) or element.id
 
 
 def pose_in_map(wmi, element):
@@ -59,14 +57,14 @@ def pose_in_map(wmi, element):
     pose = element_pose(element)
     current = element
     for _ in range(_MAX_DEPTH):
-        base = _first(current, "skiros:BaseFrameId") or "map"
+        base = _first(current, BASE_FRAME_ID) or "map"
         if base in ("map", "world"):
             return pose
         if not wmi.is_scene_element(base):
             raise GeometryError(f"{element.id} ({element.label}) is in the frame '{base}', not in a world-model "
                                 "frame chain to map")
         current = wmi.get_element(base)
-        pose = sr.compose(element_pose(current), pose)
+        pose = geo.compose(element_pose(current), pose)
     raise GeometryError(f"the frame chain of {element.id} is longer than {_MAX_DEPTH}")
 
 
@@ -94,12 +92,12 @@ def approach_pose(wmi, location):
             break
         if current.type == "skiros:ApproachPose":
             (x, y, _), q = pose_in_map(wmi, current)
-            return x, y, sr.euler_from_quaternion(q)[2]
-        for r in current.getRelations(subj=SELF, pred="skiros:contain"):
+            return x, y, geo.euler_from_quaternion(q)[2]
+        for r in current.getRelations(subj=SELF, pred=CONTAIN):
             child = wmi.get_element(r["dst"])
             if child.type == "skiros:ApproachPose":
                 (x, y, _), q = pose_in_map(wmi, child)
-                return x, y, sr.euler_from_quaternion(q)[2]
+                return x, y, geo.euler_from_quaternion(q)[2]
         current = spatial_parent(wmi, current)
     raise GeometryError(f"no skiros:ApproachPose at {location.id} ({location.label}) or at what contains it: "
                         "add one to the scene (where a robot parks to reach it)")
@@ -112,14 +110,14 @@ def tool_down_pose(target_pose, height, current_yaw):
     the one closest to ``current_yaw``, so that the wrist turns as little as it can.
     """
     (x, y, z), q = target_pose
-    yaw = sr.euler_from_quaternion(q)[2]
+    yaw = geo.euler_from_quaternion(q)[2]
     turns = round((current_yaw - yaw) / (math.pi / 2))
     yaw += turns * math.pi / 2
-    return (x, y, z + height), sr.q_multiply(sr.quaternion_from_euler(0.0, 0.0, yaw), DOWN)
+    return (x, y, z + height), geo.q_multiply(geo.quaternion_from_euler(0.0, 0.0, yaw), DOWN)
 
 
 def tool_yaw(orientation):
     """The yaw of a tool pointing down (the rotation about map's z that ``tool_down_pose`` applied)."""
-    q = sr.q_multiply(orientation, sr.q_conjugate(DOWN))
-    return sr.euler_from_quaternion(q)[2]
+    q = geo.q_multiply(orientation, geo.q_conjugate(DOWN))
+    return geo.euler_from_quaternion(q)[2]
 

@@ -5,7 +5,8 @@
 On the master of ROS_MASTER_URI, until SIGINT/SIGTERM, it records (times are the recorder's wall clock, s):
   wrench    [t, |force|] of /<robot>/arm/wrench
   ticks     [t] of /<robot>/tick_rate (one per tick of the skill manager)
-  progress  [t, task_id, label, state, code, message] of /<robot>/monitor, when a node's state or code changes
+  progress  [t, task_id, label, state, code, message, tick] of /<robot>/monitor, when a node's state, code or
+            message changes; tick counts the task's progress messages (one per tick of the task)
   held      {object: [t, distance to the tool]} at 20 Hz (tf: the object's frame in <robot>/panda_grasptarget, at
             the time of the object's last tf sample)
   where     {object: [t, x, y, z]} at 20 Hz (tf: the object's frame in map, its last sample)
@@ -44,15 +45,19 @@ def main():
         with lock:
             data["ticks"].append(time.monotonic())
 
+    ticks_of = {}
+
     def on_progress(msg):
         now = time.monotonic()
         with lock:
+            if msg.progress:
+                tick = ticks_of[msg.progress[0].task_id] = ticks_of.get(msg.progress[0].task_id, 0) + 1
             for p in msg.progress:
                 key = (p.task_id, p.id)
-                if seen.get(key) != (p.state, p.progress_code):
-                    seen[key] = (p.state, p.progress_code)
-                    data["progress"].append([now, p.task_id, p.label, p.state, p.progress_code,
-                                             p.progress_message.splitlines()[0] if p.progress_message else ""])
+                text = p.progress_message.splitlines()[0] if p.progress_message else ""
+                if seen.get(key) != (p.state, p.progress_code, text):
+                    seen[key] = (p.state, p.progress_code, text)
+                    data["progress"].append([now, p.task_id, p.label, p.state, p.progress_code, text, tick])
 
     subs = [rospy.Subscriber(f"/{robot}/arm/wrench", WrenchStamped, on_wrench),
             rospy.Subscriber(f"/{robot}/tick_rate", Empty, on_tick),

@@ -8,7 +8,7 @@ Targets are poses of ``panda_grasptarget`` in ``panda_link0``.
 import math
 import os
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 __all__ = ["ArmIk", "CARRY", "READY"]
 
@@ -81,7 +81,7 @@ class ArmIk:
             q = [min(max(v, lo), hi) for v, lo, hi in zip(solution[:7], self.lower, self.upper, strict=False)]
             reached = self.forward(q)
             dp = math.dist(reached[0], position)
-            da = sr.q_angle(sr.q_multiply(sr.q_conjugate(reached[1]), orientation))
+            da = geo.q_angle(geo.q_multiply(geo.q_conjugate(reached[1]), orientation))
             if dp + 0.1 * da < best[1] + 0.1 * best[2]:
                 best = (q, dp, da)
             if dp < 1e-4 and da < 1e-3:

@@ -5,7 +5,7 @@ closed on an object that both touch, the object is fixed to ``panda_grasptarget`
 constraint with the current relative pose), and released when the gripper opens.
 """
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 __all__ = ["Grasps"]
 
@@ -44,7 +44,7 @@ class Grasps:
             return ""
         tool = robot.tool_pose()
         obj = self.p.getBasePositionAndOrientation(body)
-        (rp, rq) = sr.relative(tool, (tuple(obj[0]), tuple(obj[1])))
+        (rp, rq) = geo.relative(tool, (tuple(obj[0]), tuple(obj[1])))
         cid = self.p.createConstraint(robot.body, robot.tool_link, body, -1, self.p.JOINT_FIXED, (0, 0, 0),
                                       parentFramePosition=rp, childFramePosition=(0, 0, 0),
                                       parentFrameOrientation=rq, childFrameOrientation=(0, 0, 0, 1))

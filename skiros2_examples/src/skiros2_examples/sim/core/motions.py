@@ -11,7 +11,7 @@ then holds where it is.
 import math
 import threading
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 from .robot import FINGER_MAX_WIDTH
 
@@ -37,7 +37,7 @@ def _slerp(a, b, s):
     if dot < 0.0:
         b, dot = tuple(-c for c in b), -dot
     if dot > 0.9995:
-        return sr.q_normalize(tuple(x + s * (y - x) for x, y in zip(a, b, strict=True)))
+        return geo.q_normalize(tuple(x + s * (y - x) for x, y in zip(a, b, strict=True)))
     theta = math.acos(dot)
     wa, wb = math.sin((1 - s) * theta) / math.sin(theta), math.sin(s * theta) / math.sin(theta)
     return tuple(wa * x + wb * y for x, y in zip(a, b, strict=True))
@@ -226,7 +226,7 @@ class ArmLineMotion(Motion):
     def __init__(self, robot, target, speed=0.1, turn_speed=0.8, hard_force_limit=None, tolerance=(0.005, 0.03),
                  ik_rate=25.0, reach_tolerance=(0.005, 0.02)):
         super().__init__(robot, hard_force_limit)
-        self.target = (tuple(target[0]), sr.q_normalize(target[1]))
+        self.target = (tuple(target[0]), geo.q_normalize(target[1]))
         self.speed, self.turn_speed, self.tolerance = speed, turn_speed, tolerance
         self.ik_period = 1.0 / ik_rate
         self.reach_tolerance = reach_tolerance
@@ -241,7 +241,7 @@ class ArmLineMotion(Motion):
                               f"{dp * 1000:.0f} mm and {da:.2f} rad away")
         self.start_local = robot.to_arm_base(robot.tool_pose())
         distance = math.dist(self.start_local[0], self.goal_local[0])
-        angle = sr.q_angle(sr.q_multiply(sr.q_conjugate(self.start_local[1]), self.goal_local[1]))
+        angle = geo.q_angle(geo.q_multiply(geo.q_conjugate(self.start_local[1]), self.goal_local[1]))
         self.duration = max(distance / self.speed, angle / self.turn_speed, 0.05)
         self.q_prev = robot.arm_positions()
         self.t_prev = 0.0
@@ -269,7 +269,7 @@ class ArmLineMotion(Motion):
         robot.arm_target = [a + w * (b - a) for a, b in zip(self.q_prev, self.q_next, strict=True)]
         position, orientation = robot.tool_pose()
         dp = math.dist(position, self.target[0])
-        da = sr.q_angle(sr.q_multiply(sr.q_conjugate(orientation), self.target[1]))
+        da = geo.q_angle(geo.q_multiply(geo.q_conjugate(orientation), self.target[1]))
         self.feedback = ((position, orientation), dp, robot.wrench.force)
         if t >= self.duration:
             if dp <= self.tolerance[0] and da <= self.tolerance[1]:

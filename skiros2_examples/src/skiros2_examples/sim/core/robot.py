@@ -8,7 +8,7 @@ controlled with the effort the gripper command allows.
 
 import math
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 from .arm_ik import CARRY
 from .robot_urdf import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, RobotFrames
@@ -179,7 +179,7 @@ class MobilePanda:
 
     def to_arm_base(self, pose):
         """A pose in map expressed in ``panda_link0`` (as the IK wants it)."""
-        return sr.relative(self.arm_base_pose(), pose)
+        return geo.relative(self.arm_base_pose(), pose)
 
     def read_sensor(self):
         """Reads the wrist sensor into ``wrench`` (every step)."""

@@ -7,7 +7,7 @@ frames of the world file), ``skiros:PerceptionFrameId`` naming the simulator's t
 by their skill managers from ``owl/sim/sim_robots.ttl``.
 """
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 from .models import MODELS
 
@@ -84,7 +84,7 @@ def scene_from_world(world):
     blocks = []
     for ws in world.workstations:
         wid = ids[ws.name]
-        approach = sr.relative(ws.pose.pose(), ws.approach.pose())
+        approach = geo.relative(ws.pose.pose(), ws.approach.pose())
         children = [ids[ws.name + "_approach"]] + [ids[c.name] for c in ws.containers]
         blocks.append(_element(wid, CLASSES["workstation"], ws.name, "map", ws.pose.pose(),
                                (MODELS[ws.model].size[0], MODELS[ws.model].size[1], 0.0), ws.name, children))

@@ -10,7 +10,7 @@ import shutil
 import tempfile
 import traceback
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 from .arm_ik import ArmIk
 from .grasps import Grasps
@@ -177,13 +177,13 @@ class Simulation:
             names = [o.name for o in (*self.world.objects(), *self.world.obstacles)]
             raise KeyError(f"no object or obstacle '{name}' (there are: {', '.join(names) or 'none'})")
         position, orientation = pose
-        if not sr.is_finite(list(position) + list(orientation)):
+        if not geo.is_finite(list(position) + list(orientation)):
             raise ValueError(f"the pose of {name} is not finite: {pose}")
         holder = self.grasps.holder_of(name)
         if holder:
             raise ValueError(f"{name} is held by {holder}: open its gripper first")
         body = self.bodies[name]
-        self.p.resetBasePositionAndOrientation(body, position, sr.q_normalize(orientation))
+        self.p.resetBasePositionAndOrientation(body, position, geo.q_normalize(orientation))
         self.p.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
 
     def pose(self, name):

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 from .models import model
 
@@ -62,7 +62,7 @@ class Planar:
 
     def pose(self):
         """The pose as ``((x, y, z), (qx, qy, qz, qw))``."""
-        return (self.x, self.y, self.z), sr.quaternion_from_euler(0.0, 0.0, self.yaw)
+        return (self.x, self.y, self.z), geo.quaternion_from_euler(0.0, 0.0, self.yaw)
 
 
 @dataclass
@@ -152,9 +152,9 @@ class World:
         if isinstance(thing, Workstation):
             return thing.pose.pose()
         if isinstance(thing, Container):
-            return sr.compose(self.pose_in_map(thing.workstation), thing.pose.pose())
+            return geo.compose(self.pose_in_map(thing.workstation), thing.pose.pose())
         if isinstance(thing, SimObject):
-            return sr.compose(self.pose_in_map(thing.container), thing.pose.pose())
+            return geo.compose(self.pose_in_map(thing.container), thing.pose.pose())
         if isinstance(thing, Obstacle):
             return thing.pose.pose()
         raise KeyError(f"no workstation, container, object or obstacle '{name}' in {self.source}")

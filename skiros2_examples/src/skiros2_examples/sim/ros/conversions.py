@@ -4,7 +4,7 @@ import math
 
 from geometry_msgs.msg import PoseStamped, TransformStamped
 
-from skiros2_std_reasoners import spatial_relations as sr
+from skiros2_common.core import geometry as geo
 
 __all__ = ["MAP_FRAMES", "in_map", "planar", "pose_from_msg", "pose_stamped", "resolve_frame", "transform_stamped",
            "yaw_of"]
@@ -21,9 +21,9 @@ def pose_from_msg(msg):
     """
     p, q = msg.position, msg.orientation
     values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
-    if not sr.is_finite(values):
+    if not geo.is_finite(values):
         raise ValueError(f"the pose has values that are not finite: {values}")
-    return (p.x, p.y, p.z), sr.q_normalize((q.x, q.y, q.z, q.w))
+    return (p.x, p.y, p.z), geo.q_normalize((q.x, q.y, q.z, q.w))
 
 
 def _fill_pose(msg, pose):
@@ -52,7 +52,7 @@ def transform_stamped(pose, parent, child, stamp):
 
 def yaw_of(orientation):
     """The rotation about z of a quaternion (rad)."""
-    return sr.euler_from_quaternion(orientation)[2]
+    return geo.euler_from_quaternion(orientation)[2]
 
 
 def resolve_frame(sim, frame):
@@ -76,7 +76,7 @@ def resolve_frame(sim, frame):
 def in_map(sim, msg):
     """A ``geometry_msgs/PoseStamped`` as a pose tuple in map (see ``resolve_frame``)."""
     pose = pose_from_msg(msg.pose)
-    return sr.compose(resolve_frame(sim, msg.header.frame_id.lstrip("/")), pose)
+    return geo.compose(resolve_frame(sim, msg.header.frame_id.lstrip("/")), pose)
 
 
 def planar(pose):
