@@ -113,14 +113,9 @@ def demo(master, logs, started):
 
 def describe(holder):
     """One plan step as text: the skill and its parameters that name world-model elements."""
-    from skiros2_common.core.world_element import Element
+    from skiros2_examples.sim_demo.runner import describe_step
 
-    args = []
-    for key, param in holder.ph.items():
-        value = param.value if param.values else None
-        if key != "Robot" and isinstance(value, Element) and value.id:
-            args.append(f"{key}={value.id}")
-    return f"{holder.name}({', '.join(args)})"
+    return describe_step(holder)
 
 
 def plan_and_run(env, wmi, goal, cube):

@@ -38,10 +38,21 @@ from skiros2_common.core.world_element import Element
 
 from .outcome import check_in_container
 
-__all__ = ["Runner", "main"]
+__all__ = ["Runner", "describe_step", "main"]
 
 DEFAULT_GOAL = "(skiros:contain tray_b cube_red)"
 _CONTAIN = re.compile(r"\(\s*skiros:contain\s+(\S+)\s+(\S+)\s*\)")
+
+
+def describe_step(holder, name_of=str):
+    """One step of a plan as text: the skill and its parameters that name world-model elements (by
+    ``name_of(id)``), the robot left out."""
+    args = []
+    for key, param in holder.ph.items():
+        value = param.value if param.values else None
+        if key != "Robot" and isinstance(value, Element) and value.id:
+            args.append(f"{key}={name_of(value.id)}")
+    return f"{holder.name}({', '.join(args)})"
 
 
 class SystemNotReady(RuntimeError):
@@ -193,12 +204,7 @@ class Runner:
         return steps
 
     def describe(self, holder):
-        args = []
-        for key, param in holder.ph.items():
-            value = param.value if param.values else None
-            if key != "Robot" and isinstance(value, Element) and value.id:
-                args.append(f"{key}={self._label(value.id)}")
-        return f"{holder.name}({', '.join(args)})"
+        return describe_step(holder, self._label)
 
     def recovering(self, steps):
         """The plan with each ``place`` made a ``place_or_recover`` (use case B)."""

@@ -141,19 +141,25 @@ class place(SkillBase):
         )
 
 
+def _holding(description, arm_type):
+    """The parameters and preconditions of a skill for what the robot's gripper holds: Arm (``arm_type``),
+    Gripper and Object inferred, with "the arm has the gripper" and "the gripper holds the object"."""
+    description.addParam("Arm", Element("rparts:ArmDevice"), arm_type)
+    description.addParam("Gripper", Element("rparts:GripperEffector"), ParamTypes.Inferred)
+    description.addParam("Object", Element("skiros:Product"), ParamTypes.Inferred)
+    description.addPreCondition(description.getRelationCond("ArmHasGripper", "skiros:hasA", "Arm", "Gripper", True))
+    description.addPreCondition(description.getRelationCond("Holding", "skiros:contain", "Gripper", "Object", True))
+    description.setAvailableForPlanning(False)
+
+
 class PutDownSafely(SkillDescription):
     """Put what the gripper holds into a safe tray (when the robot was stopped, or placing failed)."""
 
     def createDescription(self):
         self.addParam("SafeLocation", Element("skiros:SafeTray"), ParamTypes.Inferred)
-        self.addParam("Arm", Element("rparts:ArmDevice"), ParamTypes.Inferred)
-        self.addParam("Gripper", Element("rparts:GripperEffector"), ParamTypes.Inferred)
-        self.addParam("Object", Element("skiros:Product"), ParamTypes.Inferred)
+        _holding(self, ParamTypes.Inferred)
         self.addPreCondition(self.getRelationCond("RobotHasArm", "skiros:hasA", "Robot", "Arm", True))
-        self.addPreCondition(self.getRelationCond("ArmHasGripper", "skiros:hasA", "Arm", "Gripper", True))
-        self.addPreCondition(self.getRelationCond("Holding", "skiros:contain", "Gripper", "Object", True))
         self.addPostCondition(self.getRelationCond("InSafeLocation", "skiros:contain", "SafeLocation", "Object", True))
-        self.setAvailableForPlanning(False)
 
 
 class put_down_safely(SkillBase):
@@ -182,12 +188,7 @@ class PlaceOrRecover(SkillDescription):
 
     def createDescription(self):
         self.addParam("PlacingLocation", Element("skiros:Location"), ParamTypes.Required)
-        self.addParam("Arm", Element("rparts:ArmDevice"), ParamTypes.Required)
-        self.addParam("Gripper", Element("rparts:GripperEffector"), ParamTypes.Inferred)
-        self.addParam("Object", Element("skiros:Product"), ParamTypes.Inferred)
-        self.addPreCondition(self.getRelationCond("ArmHasGripper", "skiros:hasA", "Arm", "Gripper", True))
-        self.addPreCondition(self.getRelationCond("Holding", "skiros:contain", "Gripper", "Object", True))
-        self.setAvailableForPlanning(False)
+        _holding(self, ParamTypes.Required)
 
 
 class place_or_recover(SkillBase):

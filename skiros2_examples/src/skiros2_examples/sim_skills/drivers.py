@@ -14,7 +14,7 @@ _lock = threading.Lock()
 _clients = {}
 _subscribers = {}
 _services = {}
-_tf = []
+_tf = {}
 
 
 def driver_address(element):
@@ -29,15 +29,20 @@ def driver_address(element):
     return element.getProperty("skiros:DriverAddress").value
 
 
+def _shared(registry, key, make):
+    """``registry[key]``, made with ``make()`` the first time (thread-safe)."""
+    with _lock:
+        thing = registry.get(key)
+        if thing is None:
+            thing = registry[key] = make()
+        return thing
+
+
 def action_client(name, action_type):
     """The process's ``actionlib.SimpleActionClient`` of the action ``name``."""
     import actionlib
 
-    with _lock:
-        client = _clients.get(name)
-        if client is None:
-            client = _clients[name] = actionlib.SimpleActionClient(name, action_type)
-        return client
+    return _shared(_clients, name, lambda: actionlib.SimpleActionClient(name, action_type))
 
 
 class _Latest:
@@ -55,30 +60,22 @@ class _Latest:
 
 def latest(topic, msg_type):
     """An object whose ``msg`` is the latest message on ``topic`` (None until one arrived)."""
-    with _lock:
-        sub = _subscribers.get(topic)
-        if sub is None:
-            sub = _subscribers[topic] = _Latest(topic, msg_type)
-        return sub
+    return _shared(_subscribers, topic, lambda: _Latest(topic, msg_type))
 
 
 def service(name, srv_type):
     """The process's ``rospy.ServiceProxy`` of ``name`` (it connects at each call: a restarted node is found)."""
     import rospy
 
-    with _lock:
-        proxy = _services.get(name)
-        if proxy is None:
-            proxy = _services[name] = rospy.ServiceProxy(name, srv_type)
-        return proxy
+    return _shared(_services, name, lambda: rospy.ServiceProxy(name, srv_type))
 
 
 def tf_buffer():
     """The process's tf2 buffer (with its listener, made at the first call)."""
     import tf2_ros
 
-    with _lock:
-        if not _tf:
-            buffer = tf2_ros.Buffer()
-            _tf.append((buffer, tf2_ros.TransformListener(buffer)))
-        return _tf[0][0]
+    def make():
+        buffer = tf2_ros.Buffer()
+        return buffer, tf2_ros.TransformListener(buffer)
+
+    return _shared(_tf, "tf", make)[0]
