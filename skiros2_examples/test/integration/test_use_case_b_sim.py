@@ -25,7 +25,10 @@ def _first(progress, label, state=None, code=None, after=0.0):
 
 
 def _held_between(record, obj, start, end):
-    return [d for t, d in record["held"][obj] if start <= t <= end]
+    """The object's distances to the tool from ``start`` to ``end``, with a margin at both ends: the progress
+    that marks them reaches the recorder some milliseconds after the fact (on a loaded machine, more), while the
+    simulation runs about ten times faster than real time."""
+    return [d for t, d in record["held"][obj] if start + 0.2 <= t <= end - 0.1]
 
 
 def _in_safe_tray(system):
@@ -67,7 +70,7 @@ def test_the_force_hold_condition_stops_place_and_the_recovery_puts_the_cube_in_
     closed, _, _ = _first(progress, "gripper_close", state=1)
     reopened, _, _ = _first(progress, "gripper_open", state=3, after=failed)
     assert closed is not None and reopened is not None
-    held = _held_between(record, "cube_red", closed + 0.2, reopened)
+    held = _held_between(record, "cube_red", closed, reopened)
     assert held and max(held) < 0.03, max(held)
     _in_safe_tray(system)
 
@@ -89,6 +92,6 @@ def test_a_stop_while_holding_puts_the_cube_down_in_the_safe_tray(sim_system):
     put_down, _, _ = _first(progress, "put_down_safely", state=3)
     reopened, _, _ = _first(progress, "gripper_open", state=3, after=put_down or 0.0)
     assert closed is not None and put_down is not None and reopened is not None
-    held = _held_between(record, "cube_red", closed + 0.2, reopened)
+    held = _held_between(record, "cube_red", closed, reopened)
     assert held and max(held) < 0.03, max(held)          # never dropped
     _in_safe_tray(system)

@@ -190,6 +190,14 @@ def test_unknown_obstacles_are_refused():
         Simulation(load_world(WORLD), enabled_obstacles=["wall"])
 
 
+def test_the_window_without_a_display_is_refused_with_a_message(monkeypatch):
+    from skiros2_examples.sim.core.simulation import Simulation
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(ValueError, match="needs a display"):
+        Simulation(load_world(WORLD), gui=True)
+
+
 def test_the_scene_picture_shows_something(sim):
     image = sim.camera_image(160, 100)
     assert image.shape == (100, 160, 3) and image.std() > 10

@@ -45,6 +45,10 @@ class Simulation:
         import pybullet_data
         from pybullet_utils import bullet_client
 
+        if gui and not os.environ.get("DISPLAY"):
+            # pybullet itself would end the process ("cannot connect to X server")
+            raise ValueError("the pybullet window needs a display and DISPLAY is not set: run headless (gui:=false) "
+                             "or on a desktop (or under Xvfb)")
         self.world = world
         self.pybullet = pybullet
         self.data_path = pybullet_data.getDataPath()
