@@ -1,5 +1,5 @@
 """The ROS side without a ROS master: progress encoding (byte-identical to genpy), SkillHolder serialization,
-the SkillManager's task handling on the in-process world model, the CLI's value parsing."""
+the SkillManager (core) on the in-process world model, the CLI's value parsing."""
 
 import io
 import json
@@ -27,7 +27,7 @@ def local_wmi():
 @pytest.fixture
 def manager(local_wmi, monkeypatch):
     """A SkillManager on the in-process world model (the skill registration's ontology calls are stubbed)."""
-    from skiros2_skill.ros.skill_manager import SkillManager
+    from skiros2_skill.core.skill_manager import SkillManager
 
     classes = []
     local_wmi.set_default_prefix = lambda prefix: None
@@ -124,11 +124,19 @@ def test_skill_holder_json_and_message_round_trip():
         deserialize_skill({"type": "x"})
 
 
-def test_camelize():
-    from skiros2_skill.ros.skill_manager import camelize
+def test_the_node_module_keeps_the_names_libraries_import():
+    import skiros2_skill.ros.skill_manager as ros_manager
+    import skiros2_skill.ros.utils as ros_utils
+    from skiros2_common.core.utils import camelize
+    from skiros2_skill.core import skill_holder, skill_manager, ticker
 
-    assert camelize("skiros2_std_skills") == "Skiros2StdSkills"
-    assert camelize("utility_primitives") == "UtilityPrimitives"
+    assert ros_manager.camelize is camelize and camelize("skiros2_std_skills") == "Skiros2StdSkills"
+    assert ros_manager.CommandError is skill_manager.CommandError
+    assert ros_manager.SkillLoadError is skill_manager.SkillLoadError
+    assert issubclass(ros_manager.SkillManager, skill_manager.SkillManager)
+    assert ros_manager.Ticker is ticker.Ticker
+    assert ros_utils.SkillHolder is skill_holder.SkillHolder
+    assert ros_utils.deserialize_skill is skill_holder.deserialize_skill
 
 
 # --- the SkillManager on the in-process world model ----------------------------------------------
@@ -178,8 +186,8 @@ def test_manager_preempt_pause_tick_once(manager):
 
 def test_manager_refuses_bad_tasks_with_reasons(manager):
     from skiros2_common.core.params import Param, ParamTypes
-    from skiros2_skill.ros.skill_manager import CommandError
-    from skiros2_skill.ros.utils import SkillHolder
+    from skiros2_skill.core.skill_holder import SkillHolder
+    from skiros2_skill.core.skill_manager import CommandError
 
     with pytest.raises(CommandError, match="no skills to start"):
         manager.add_task([])

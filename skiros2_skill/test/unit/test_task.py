@@ -1,12 +1,12 @@
-"""The task API the skill manager uses: ticking, pause, tick_once, snapshots, printing, TaskRunner."""
+"""The task API the skill manager uses: ticking, pause, tick_once, snapshots, printing."""
 
 import threading
 
 from skiros2_skill_test_lib import journal
 
 from skiros2_common.core.abstract_skill import State
-from skiros2_skill.core.skill import ParallelFf, Root, SerialStar, SkillWrapper
-from skiros2_skill.core.task import Task, TaskRunner
+from skiros2_skill.core.skill import ParallelFf, Root, SerialStar
+from skiros2_skill.core.task import Task
 
 SNAPSHOT_KEYS = {"task_id", "id", "parent_id", "parent_label", "type", "label", "processor", "state", "progress_code",
                  "progress_period", "progress_time", "progress_message", "params"}
@@ -90,23 +90,6 @@ def test_print_tree_and_py_trees_display(build):
     assert "Name:['a']" in task.print_tree(verbose=True)
     drawn = task.py_trees_tree()
     assert "|ff|" in drawn and "skiros:Scripted:scripted" in drawn
-
-
-def test_task_runner(build):
-    runner = TaskRunner(build.wmi, build.instanciator)
-    t1 = runner.add(build.task(build.scripted("a", 2)))
-    root = Root("root", build.wmi)
-    root.addChild(SkillWrapper("skiros:Scripted", "scripted", build.instanciator))
-    t2 = runner.add(root)
-    assert len(runner) == 2 and runner.get(t2.id) is t2
-    seen = []
-    assert runner.tick(on_tick=lambda t: seen.append(t.id)) == {t1.id: State.Running, t2.id: State.Success}
-    assert seen == [t1.id, t2.id]
-    assert t2.id not in runner.tasks
-    assert runner.preempt(-1) == [t1.id]
-    assert runner.tick() == {t1.id: State.Failure}
-    assert len(runner) == 0
-    assert runner.pause(12345) == []
 
 
 def test_engine_error_ends_only_that_task(build, monkeypatch):

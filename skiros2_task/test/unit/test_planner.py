@@ -141,3 +141,15 @@ def test_plan_to_task_errors_and_the_choice_among_managers(scene, temp_root):
     skills = dict(scene.skills, drive=[scene.skills["drive"], other])
     tree, _ = plan_to_task(plan, task, skills)
     assert tree.children[1].manager == "/test_robot"  # the manager of the step's robot (skiros:SkillMgr)
+
+
+def test_plan_to_task_imports_no_message_package():
+    """plan_to_task is core code: its SkillHolder comes from skiros2_skill.core (no skiros2_msgs, no rospy)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, skiros2_task.core.plan_to_task\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('rospy', 'genpy', 'skiros2_msgs')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"

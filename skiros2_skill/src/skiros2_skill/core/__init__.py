@@ -1,5 +1,5 @@
 """The skill engine, plain Python (no rospy): processors, the skill tree model, execution on py_trees, grounding,
-implementation selection and tasks.
+implementation selection, tasks and the skill manager.
 
 - ``processors``: Serial, SerialStar, Selector, ParallelFf, NoFail, RetryOnFail, decorators ...
 - ``skill``: SkillInterface, SkillWrapper, SkillBase, Root, Skill (the import path skill libraries use)
@@ -7,5 +7,8 @@ implementation selection and tasks.
 - ``grounding``: filling inferred parameters from the world model
 - ``instanciator``: SkillInstanciator (libraries, instances, implementation selection)
 - ``engine``: SkillBehaviour (a node as a py_trees behaviour) and the start/tick/preempt phases
-- ``task``: Task and TaskRunner (what the skill manager ticks)
+- ``task``: Task (one tree with its blackboard and preemption: what the skill manager ticks)
+- ``ticker``: the supervised thread that ticks a manager's tasks
+- ``skill_manager``: SkillManager, the skill manager of one robot (no ROS; ``ros.skill_manager`` serves it)
+- ``skill_holder``: SkillHolder, a skill as clients and the task planner pass it, and its JSON
 """

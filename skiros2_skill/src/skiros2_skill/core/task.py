@@ -1,4 +1,4 @@
-"""Tasks: one skill tree with its own blackboard and preemption, ticked by the skill manager.
+"""Tasks: one skill tree with its own blackboard and preemption, ticked by the skill manager (``skill_manager.py``).
 
 .. code-block:: python
 
@@ -43,7 +43,7 @@ from skiros2_common.core.abstract_skill import State
 from .engine import CODE_PREEMPT_ERROR, TaskContext, TaskInterrupted
 from .skill import Root, SkillInterface
 
-__all__ = ["Task", "TaskInterrupted", "TaskRunner", "raise_in_thread"]
+__all__ = ["Task", "TaskInterrupted", "raise_in_thread"]
 
 _TAG = "task"
 _FINISHED = (State.Success, State.Failure)
@@ -450,85 +450,3 @@ class Task:
 
     def __repr__(self):
         return f"Task({self.id}, {self.label}, {self._state.name})"
-
-
-class TaskRunner:
-    """The tasks of one skill manager: add, tick all, control by id. Thread-safe.
-
-    Args:
-        wmi: the world model interface.
-        instanciator: the SkillInstanciator.
-    """
-
-    def __init__(self, wmi, instanciator):
-        self.wmi = wmi
-        self.instanciator = instanciator
-        self._tasks = {}
-        self._lock = threading.RLock()
-
-    def add(self, root, blackboard=None):
-        """Creates a Task for ``root`` (or adds a Task) and returns it; its id is ``task.id``."""
-        task = root if isinstance(root, Task) else Task(root, self.wmi, self.instanciator, blackboard)
-        with self._lock:
-            self._tasks[task.id] = task
-        return task
-
-    def get(self, task_id):
-        with self._lock:
-            return self._tasks.get(task_id)
-
-    @property
-    def tasks(self):
-        """A copy of the dict id -> Task."""
-        with self._lock:
-            return dict(self._tasks)
-
-    def __len__(self):
-        with self._lock:
-            return len(self._tasks)
-
-    def _select(self, task_id):
-        with self._lock:
-            if task_id is None or task_id == -1:
-                return list(self._tasks.values())
-            task = self._tasks.get(task_id)
-            return [task] if task is not None else []
-
-    def preempt(self, task_id=None):
-        """Requests preemption of one task (None or -1: all). Returns the ids acted on."""
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.preempt()
-        return [t.id for t in tasks]
-
-    def pause(self, task_id=None):
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.pause()
-        return [t.id for t in tasks]
-
-    def resume(self, task_id=None):
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.resume()
-        return [t.id for t in tasks]
-
-    def tick_once(self, task_id=None):
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.tick_once()
-        return [t.id for t in tasks]
-
-    def tick(self, on_tick=None):
-        """Ticks every task once; finished tasks are removed after ``on_tick(task)``. Returns ``{id: state}``."""
-        with self._lock:
-            tasks = list(self._tasks.values())
-        states = {}
-        for task in tasks:
-            states[task.id] = task.tick()
-            if on_tick is not None:
-                on_tick(task)
-            if task.finished:
-                with self._lock:
-                    self._tasks.pop(task.id, None)
-        return states

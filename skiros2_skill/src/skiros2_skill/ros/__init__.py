@@ -1,7 +1,7 @@
 """The skill layer on ROS: the skill manager node, its client interfaces, discovery and the ``skill`` CLI.
 
-- ``utils``: SkillHolder (a skill description as clients see it) and its JSON / message forms
-- ``skill_manager``: SkillManager (tasks, ticker, registration in the world model) and SkillManagerNode
+- ``utils``: SkillHolder (from ``core.skill_holder``, the original's import path) and its message form
+- ``skill_manager``: SkillManagerNode (the node) and SkillManager (the core manager with the ROS defaults)
 - ``progress``: the ``~monitor`` messages (TreeProgress of one task), encoded fast
 - ``skill_manager_interface``: SkillManagerInterface, the client of one manager
 - ``skill_layer_interface``: SkillLayerInterface, the client of every manager found by discovery

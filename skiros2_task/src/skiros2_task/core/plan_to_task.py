@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 from skiros2_common.core.world_element import Element
-from skiros2_skill.ros.utils import SkillHolder
+from skiros2_skill.core.skill_holder import SkillHolder
 from skiros2_task.core.planner import GroundAction
 from skiros2_task.core.problem import PlanningTask
 
