@@ -7,7 +7,7 @@ Two loops, each over 20 tasks, counted between 5 and 25 rounds (the difference, 
 the first ticks do not count), with ``PYTHONHASHSEED=0``:
 
 - ``engine``: ``Task.tick`` of 20 tasks of 32 running ``scripted`` primitives (the engine benchmark's nested tree);
-- ``manager``: the skill manager's tick loop (``SkillManager._tick_loop``, its bookkeeping included) over 20
+- ``manager``: the skill manager's tick loop (``TaskTable.tick_loop``, its bookkeeping included) over 20
   ``bench_tree`` tasks of 30 nodes, on the in-process world model, without ROS.
 
 Run: ``python3 skiros2_skill/bench/bench_instructions.py`` (needs ``valgrind``: ``apt-get install valgrind``;
@@ -51,7 +51,10 @@ def _manager_loop():
     sys.path[:0] = [os.path.join(_PKG, "test", "integration", "lib"), os.path.join(_PKG, "test", "lib")]
     from local_wmi import LocalWorldModelInterface
 
-    from skiros2_skill.ros.skill_manager import SkillManager
+    try:
+        from skiros2_skill.core.skill_manager import SkillManager
+    except ImportError:  # older versions had it in ros/ only
+        from skiros2_skill.ros.skill_manager import SkillManager
 
     wmi = LocalWorldModelInterface()
     wmi.robot = wmi.add("cora:Robot", "skiros:bench_robot", {"skiros:SkillMgr": "/bench_robot"})
@@ -72,15 +75,17 @@ def _manager_loop():
     sm.add_skill("bench_tree")
     for _ in range(TASKS):
         sm.add_task([sm.skills["bench_tree"].copy()], start=False)  # paused: the ticker leaves them alone
-    ticker = sm._ticker
+    ticker = sm.ticker
     ticker.stop()  # from here the loop is ticked by hand
     for task in sm.tasks.values():
         task.resume()
+    owner = getattr(sm, "task_table", sm)  # the ticker's owner (older versions: the manager itself)
+    tick_loop = getattr(owner, "tick_loop", None) or owner._tick_loop
     # the thread argument the loop takes (older versions of the manager took none: they compare as well)
-    args = (ticker.current,) if len(inspect.signature(sm._tick_loop).parameters) else ()
+    args = (ticker.current,) if len(inspect.signature(tick_loop).parameters) else ()
 
     def loop():
-        sm._tick_loop(*args)
+        tick_loop(*args)
 
     loop()
     return loop, len(next(iter(sm.tasks.values())).nodes())

@@ -9,6 +9,8 @@ implementation selection, tasks and the skill manager.
 - ``engine``: SkillBehaviour (a node as a py_trees behaviour) and the start/tick/preempt phases
 - ``task``: Task (one tree with its blackboard and preemption: what the skill manager ticks)
 - ``ticker``: the supervised thread that ticks a manager's tasks
-- ``skill_manager``: SkillManager, the skill manager of one robot (no ROS; ``ros.skill_manager`` serves it)
+- ``skill_manager``: SkillManager, the skill manager of one robot (no ROS; ``ros.skill_manager`` serves it), made of
+  ``robot_registration`` (its robot in the world model), ``skill_registry`` (libraries, skills, class chain),
+  ``task_builder`` (SkillHolders -> task tree) and ``task_table`` (tasks by id, commands, ticking)
 - ``skill_holder``: SkillHolder, a skill as clients and the task planner pass it, and its JSON
 """

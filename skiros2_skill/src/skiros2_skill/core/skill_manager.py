@@ -21,67 +21,30 @@ Every task has its own blackboard, whose ``Robot`` is this manager's robot eleme
 robot of another manager sharing the world model. One ticker thread ticks every task; a task that is started
 (or preempted) is ticked at once, without waiting for the next period. A task whose tick blocks is left to its
 own thread after the tick deadline and reported as blocked, while the others go on (``ticker.py``).
+
+The manager puts together: ``robot_registration`` (its robot in the world model), ``skill_registry`` (libraries,
+skills, their elements and class chain), ``task_builder`` (SkillHolders -> a task tree, refusing bad commands)
+and ``task_table`` (the tasks by id, the commands on them, the ticking).
 """
 
 from __future__ import annotations
 
-import collections
 import copy
-import threading
-import time
 
 import skiros2_common.tools.logger as log
-from skiros2_common.core.abstract_skill import SkillCore, State
-from skiros2_common.core.params import Param, ParamHandler, ParamTypes
-from skiros2_common.core.type_registry import types
-from skiros2_common.core.utils import camelize
-from skiros2_common.core.world_element import SELF, Element
+from skiros2_common.core.abstract_skill import State
 
 from .instanciator import SkillInstanciator
-from .param_checks import non_finite
-from .skill import Root, SkillWrapper, normalise_skill_type
-from .skill_holder import SkillHolder, copy_params
+from .robot_registration import register_robot
+from .skill_registry import SkillLoadError, SkillRegistry
 from .task import Task
-from .ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker
+from .task_builder import CommandError, TaskBuilder
+from .task_table import PREEMPT_WAIT, TaskTable
+from .ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE
 
 __all__ = ["CommandError", "SkillLoadError", "SkillManager"]
 
 _TAG = "SkillManager"
-SCENE_ROOT = "skiros:Scene-0"
-PREEMPT_WAIT = 5.0
-HEARTBEAT = 1.0  # s: the progress of a paused or blocked task is published this often
-RELEASE_DELAY = 1000  # finished tasks before a task id is handed out again
-
-
-class SkillLoadError(Exception):
-    """A skill library or a skill cannot be loaded; the message names it and says what to check."""
-
-
-class CommandError(Exception):
-    """A command that cannot be carried out; the message says why."""
-
-
-def _refuse_non_finite(param, skill):
-    """CommandError when a value of ``param`` is or holds NaN or infinity."""
-    values = param.values
-    bad = non_finite(values[0] if len(values) == 1 else values)
-    if bad:
-        raise CommandError(f"parameter '{param.key}' of {skill} is {bad}: numbers must be finite (NaN and infinity "
-                           "are refused)")
-
-
-class _TaskEntry:
-    __slots__ = ("task", "urgent", "done", "author", "error", "published", "busy", "abandoned")
-
-    def __init__(self, task, author):
-        self.task = task
-        self.author = author
-        self.urgent = True
-        self.done = threading.Event()
-        self.error = None
-        self.published = 0.0
-        self.busy = False  # a thread ticks it now
-        self.abandoned = False  # preempted while blocked, and given up on (its tick never returned)
 
 
 class SkillManager:
@@ -95,9 +58,8 @@ class SkillManager:
         wmi: the world model interface (an implementation of ``WorldModelAbstractInterface``: the ROS
             ``WorldModelInterface``, or ``LocalWorldModelInterface`` in-process). Required.
         node_name: the name clients reach the manager by (default ``/<name>`` of ``agent_name``, e.g.
-            ``/test_robot``; the ROS node passes its own name):
-            written to the robot's ``skiros:SkillMgr`` and used by discovery, so that
-            ``SkillLayerInterface.get_agent(robot_element)`` finds this manager.
+            ``/test_robot``; the ROS node passes its own name): written to the robot's ``skiros:SkillMgr`` and
+            used by discovery, so that ``SkillLayerInterface.get_agent(robot_element)`` finds this manager.
         tick_rate: ticks per second (default 25).
         tick_deadline: seconds one task's tick may take before the other tasks are ticked without waiting for it
             (on a new ticker thread); such a task is reported as blocked in its progress (default 0.1).
@@ -117,24 +79,15 @@ class SkillManager:
         self._prefix = prefix or "skiros"
         self._agent_name = agent_name
         self._node_name = node_name
-        self._verbose = verbose
         self._wmi = wmi
         self._wmi.set_default_prefix(self._prefix)
         self._instanciator = SkillInstanciator(self._wmi)
-        self._skills = {}  # implementation label -> SkillHolder
-        self._skill_elements = {}  # implementation label -> element id
-        self._known_classes = set()
-        self._tasks = {}  # id -> _TaskEntry, in start order
-        self._ended_ids = collections.deque()
-        self._recent = {}  # id -> _TaskEntry of the last 100 tasks that ended
-        self._lock = threading.RLock()
-        self._progress_observers = []
-        self._tick_observers = []
+        self._table = TaskTable(tick_rate, tick_deadline)
         self._shutdown = False
-        self._robot = None
-        self._ticker = Ticker(self, tick_rate, tick_deadline)
-        self._register_agent()
-        self._ticker.start()
+        self._robot = register_robot(self._wmi, agent_name, node_name)
+        self._registry = SkillRegistry(self._wmi, self._instanciator, node_name, self._robot.id, verbose)
+        self._builder = TaskBuilder(self._wmi, self._instanciator, self._registry.skills, node_name)
+        self._table.ticker.start()
 
     # --- properties -----------------------------------------------------------------------------
     @property
@@ -155,12 +108,12 @@ class SkillManager:
     @property
     def skills(self):
         """Implementation label -> SkillHolder of every loaded skill."""
-        return dict(self._skills)
+        return dict(self._registry.skills)
 
     @property
     def skill_elements(self):
         """Implementation label -> id of its skill element in the world model."""
-        return dict(self._skill_elements)
+        return dict(self._registry.skill_elements)
 
     @property
     def instanciator(self):
@@ -172,72 +125,29 @@ class SkillManager:
 
     @property
     def tick_rate(self):
-        return self._ticker.rate
+        return self._table.ticker.rate
 
     @tick_rate.setter
     def tick_rate(self, rate):
-        self._ticker.rate = rate
+        self._table.ticker.rate = rate
 
     @property
     def ticker(self):
         """The Ticker (its ``loops``, ``restarts`` and ``detached`` counters)."""
-        return self._ticker
+        return self._table.ticker
+
+    @property
+    def task_table(self):
+        """The TaskTable (the tasks, the commands on them, the ticking)."""
+        return self._table
 
     @property
     def tasks(self):
         """Task id -> Task of the tasks that run (or are paused)."""
-        with self._lock:
-            return {tid: e.task for tid, e in self._tasks.items()}
+        return self._table.tasks
 
     def has_tasks(self):
-        with self._lock:
-            return bool(self._tasks)
-
-    # --- robot ----------------------------------------------------------------------------------
-    def _register_agent(self):
-        """Finds the robot element by label, or instanciates it from its template (reference §5.1)."""
-        wmi = self._wmi
-        name = self._agent_name
-        robot = wmi.resolve_element(Element("cora:Robot", name))
-        if robot is not None:
-            log.info(_TAG, f"Found robot {robot.id} ({name}) in the world model: reusing it")
-            for r in robot.getRelations(subj=SELF, pred="skiros:hasSkill"):
-                self._remove_element(r["dst"], f"skill {r['dst']} left by a previous run")
-        else:
-            template = None
-            try:
-                template = wmi.get_template_element(name)
-            except Exception as exc:  # WmException: no template individual of that name
-                log.debug(_TAG, f"no template {name}: {exc}")
-            in_scene = [{"src": SCENE_ROOT, "type": "skiros:contain", "dst": SELF}]
-            if template is not None:
-                robot = wmi.instanciate(name, recursive=True, relations=in_scene)
-                starts = template.getRelations(subj=SELF, pred="skiros:hasStartLocation")
-                if starts:
-                    location = wmi.instanciate(starts[0]["dst"], False, in_scene)
-                    wmi.set_relation(robot.id, "skiros:at", location.id)
-                log.info(_TAG, f"Instanciated robot {robot.id} from the template {name}")
-            else:
-                log.warn(_TAG, f"No robot {name} in the world model and no template individual {name} in the "
-                               "ontology: adding a bare cora:Robot. Give it devices in a robot description file "
-                               "(an owl:NamedIndividual of type cora:Robot in the world model's workspace_dir).")
-                robot = Element("cora:Robot", name)
-                robot.addRelation(SCENE_ROOT, "skiros:contain", SELF)
-                wmi.add_element(robot)
-        robot = wmi.get_element(robot.id)
-        robot.setProperty("skiros:SkillMgr", self._node_name)
-        wmi.update_element_properties(robot)
-        self._robot = wmi.get_element(robot.id)
-        log.info(_TAG, f"Registered robot {self._robot.id} ({name}), skiros:SkillMgr {self._node_name}")
-
-    def _remove_element(self, eid, what):
-        """Removes an element and what it reaches over sceneProperty. False when the world model is unreachable."""
-        try:
-            self._wmi.remove_element(eid, recursive=True)
-        except Exception as exc:  # WmException: already gone (the server answered), or no server
-            log.debug(_TAG, f"removing {what}: {exc}")
-            return getattr(exc, "server_message", None) is not None
-        return True
+        return self._table.has_tasks()
 
     # --- skills ---------------------------------------------------------------------------------
     def load_skills(self, package):
@@ -246,22 +156,7 @@ class SkillManager:
         Raises:
             SkillLoadError: the package cannot be imported.
         """
-        try:
-            classes = self._instanciator.load_library(package)
-        except ImportError as exc:
-            raise SkillLoadError(f"Cannot load the skill library '{package}': {exc}. Check that the package is "
-                                 "built (catkin) and on the PYTHONPATH of the skill manager (source the "
-                                 "workspace's setup file), and that the name in libraries_list is its Python "
-                                 "package name.") from None
-        except Exception as exc:
-            raise SkillLoadError(f"Cannot load the skill library '{package}': {type(exc).__name__}: {exc}") from None
-        names = [c.__name__ for c in classes]
-        if self._verbose:
-            log.info(_TAG, f"Loaded library {package}: {', '.join(names) or 'no skill classes'}")
-        if not classes:
-            log.warn(_TAG, f"The library '{package}' has no skill classes (SkillDescription, PrimitiveBase, SkillBase "
-                           "subclasses without subclasses)")
-        return names
+        return self._registry.load_library(package)
 
     def add_skill(self, name):
         """Creates the implementation ``name``, registers it in the world model and returns its SkillHolder.
@@ -271,115 +166,15 @@ class SkillManager:
         Raises:
             SkillLoadError: no loaded library has that implementation, or it fails to initialise.
         """
-        if name in self._skills:
-            return self._skills[name]
-        try:
-            instance = self._instanciator.add_instance(name)
-        except KeyError as exc:
-            text = exc.args[0] if exc.args else str(exc)
-            raise SkillLoadError(f"Cannot add the skill '{name}': {text}. Check skill_list (implementation class "
-                                 "names, e.g. 'wait') and libraries_list (the packages that define them).") from None
-        except Exception as exc:
-            raise SkillLoadError(f"Cannot add the skill '{name}': its initialisation raised "
-                                 f"{type(exc).__name__}: {exc}") from None
-        if instance is None:
-            log.warn(_TAG, f"The skill '{name}' refused to load (onInit returned False)")
-            return None
-        self._define_class(instance)
-        element = instance.toElement()
-        element.addRelation(self._robot.id, "skiros:hasSkill", SELF)
-        try:
-            self._wmi.add_element(element)
-        except Exception as exc:
-            raise SkillLoadError(f"Cannot register the skill '{name}' in the world model: {exc}") from None
-        self._skill_elements[instance.label] = element.id
-        holder = SkillHolder(self._node_name, instance.type, instance.label, copy_params(instance.params))
-        self._skills[instance.label] = holder
-        if self._verbose:
-            log.info(_TAG, f"Added skill {instance.type}:{instance.label} ({element.id})")
-        return holder
+        return self._registry.add_skill(name)
 
     add_primitive = add_skill
 
-    def _define_class(self, instance):
-        """Adds ``skiros:Skill > skiros:<Package> > skiros:<Module> > <type>`` to the ontology when missing."""
-        stype = instance.type
-        if stype in self._known_classes:
-            return
-        wmi = self._wmi
-        if not self._has_parent_class(stype):
-            description = instance.description
-            module = type(description if description is not None else instance).__module__
-            parent = "skiros:Skill"
-            for part in module.split("."):
-                cls = "skiros:" + camelize(part)
-                if cls not in self._known_classes:
-                    if not self._has_parent_class(cls):
-                        wmi.add_class(cls, parent)
-                    self._known_classes.add(cls)
-                parent = cls
-            wmi.add_class(stype, parent)
-        self._known_classes.add(stype)
-
-    def _has_parent_class(self, cls):
-        """True if the ontology has ``cls rdfs:subClassOf`` something (one cheap query)."""
-        query = getattr(self._wmi, "query_ontology", None)
-        if query is None or not hasattr(self._wmi, "add_prefix"):
-            return self._wmi.get_super_class(cls) is not None
-        term = self._wmi.add_prefix(cls)
-        return bool(query(f"SELECT ?x WHERE {{ {term} rdfs:subClassOf ?x . FILTER(?x != {term}) }} LIMIT 1"))
-
     def get_skill(self, name):
         """The SkillHolder of an implementation label, or None."""
-        return self._skills.get(name)
+        return self._registry.get(name)
 
     # --- tasks ----------------------------------------------------------------------------------
-    def _blackboard(self):
-        robot = copy.deepcopy(self._robot)
-        return ParamHandler({"Robot": Param("Robot", "The robot of this skill manager", robot, ParamTypes.Inferred)})
-
-    def _make_node(self, holder):
-        stype = holder.type
-        name = holder.name or ""
-        if not stype:
-            known = self._skills.get(name)
-            if known is None:
-                raise CommandError(f"the skill '{name}' has no type and is not a skill of {self._node_name} "
-                                   f"({', '.join(self._skills) or 'none'})")
-            stype = known.type
-        stype = normalise_skill_type(stype)
-        if name and not self._instanciator.has_plugin(name):
-            raise CommandError(f"no implementation '{name}' is loaded (skills: {', '.join(self._skills) or 'none'})")
-        try:
-            node = SkillWrapper(stype, name, self._instanciator)
-        except KeyError as exc:
-            raise CommandError(exc.args[0] if exc.args else str(exc)) from None
-        if name and self._instanciator.get_instance(name) is not None:
-            if self._instanciator.get_instance(name).type != stype:
-                raise CommandError(f"'{name}' implements {self._instanciator.get_instance(name).type}, not {stype}")
-        extra = {}
-        own = node.params
-        impl = self._skills.get(name)
-        for key, param in holder.ph.items():
-            mine = own._params.get(key)
-            if mine is None:
-                if impl is not None and key in impl.ph:
-                    _refuse_non_finite(param, f"{stype}:{name}")
-                    extra[key] = param  # a param the implementation adds (modifyDescription): via the blackboard
-                    continue
-                raise CommandError(f"'{key}' is not a parameter of {stype}:{name} (parameters: {', '.join(own.keys())})")
-            if param.values and not all(mine.dataTypeIs(v) for v in param.values):
-                raise CommandError(f"parameter '{key}' of {stype}:{name} takes {types.name_of(mine.dataType())}, got "
-                                   f"{types.name_of(param.dataType())} {param.values!r}")
-            if not param.values and param.dataType() is not mine.dataType() and not mine.dataTypeIs(param.dataType()):
-                raise CommandError(f"parameter '{key}' of {stype}:{name} takes {types.name_of(mine.dataType())}, got "
-                                   f"{types.name_of(param.dataType())}")
-            _refuse_non_finite(param, f"{stype}:{name}")
-            mine.makeDefault(list(param.values))
-        for child in holder.children:
-            node.addChild(self._make_node(child))
-        return node, extra
-
     def add_task(self, skills, author="", start=False):
         """Creates a task from a list of SkillHolders (children of a new Root, run in sequence).
 
@@ -395,39 +190,9 @@ class SkillManager:
         """
         if self._shutdown:
             raise CommandError("the skill manager is shutting down")
-        if not skills:
-            raise CommandError("no skills to start")
-        root = Root("root", self._wmi)
-        blackboard = self._blackboard()
-        for holder in skills:
-            node, extra = self._make_node(holder)
-            root.addChild(node)
-            for key, param in extra.items():
-                blackboard[key] = param
-        task = Task(root, self._wmi, self._instanciator, blackboard)
-        task.blocked_after = self._ticker.deadline
-        if not start:
-            task.pause()
-        entry = _TaskEntry(task, author)
-        with self._lock:
-            self._recent.pop(task.id, None)
-            self._tasks[task.id] = entry
-        if start:
-            self._ticker.wake()
-        return task.id
-
-    def _entry(self, task_id):
-        with self._lock:
-            entry = self._tasks.get(task_id)
-        if entry is None:
-            raise CommandError(f"no task {task_id} (tasks: {', '.join(map(str, self._tasks)) or 'none'})")
-        return entry
-
-    def _select(self, task_id):
-        if task_id is None or task_id == -1:
-            with self._lock:
-                return list(self._tasks.values())
-        return [self._entry(task_id)]
+        blackboard = self._builder.blackboard(self._robot)
+        root = self._builder.build(skills, blackboard)
+        return self._table.add(Task(root, self._wmi, self._instanciator, blackboard), author, start)
 
     def execute_task(self, task_id, sim=False, track_params=None):
         """Starts (or resumes) a task. ``sim`` and ``track_params`` are accepted for the original's signature.
@@ -437,11 +202,7 @@ class SkillManager:
         """
         if sim:
             raise CommandError("simulated execution is not supported")
-        entry = self._entry(task_id)
-        entry.task.resume()
-        entry.urgent = True
-        self._ticker.wake()
-        return task_id
+        return self._table.resume(task_id)
 
     def start(self, skills, author="", task_id=-1):
         """``~command start``: a new task from ``skills`` (task_id -1), else resume the task. Returns its id."""
@@ -451,10 +212,7 @@ class SkillManager:
 
     def pause(self, task_id=-1):
         """Stops ticking a task (-1: all), keeping its state. Returns the ids acted on."""
-        entries = self._select(task_id)
-        for e in entries:
-            e.task.pause()
-        return [e.task.id for e in entries]
+        return self._table.pause(task_id)
 
     def tick_once(self, task_id=-1, skills=None, author=""):
         """Ticks a task exactly once more and pauses it; with ``skills``, a new task gets its first tick.
@@ -463,15 +221,8 @@ class SkillManager:
             list[int]: the ids acted on.
         """
         if skills:
-            tid = self.add_task(skills, author)
-            entries = [self._entry(tid)]
-        else:
-            entries = self._select(task_id)
-        for e in entries:
-            e.task.tick_once()
-            e.urgent = True
-        self._ticker.wake()
-        return [e.task.id for e in entries]
+            task_id = self.add_task(skills, author)
+        return self._table.tick_once(task_id)
 
     def preempt_task(self, task_id=-1, wait=PREEMPT_WAIT):
         """Preempts a task (-1: all): every running skill gets onPreempt and onEnd; the task ends with Failure.
@@ -481,179 +232,35 @@ class SkillManager:
         onPreempt and onEnd); one whose tick still has not returned after ``wait`` is abandoned: it is reported
         ended (Failure) and forgotten, and its thread is left to the skill. Returns the ids acted on.
         """
-        entries = self._select(task_id)
-        for e in entries:
-            e.task.preempt()
-            e.urgent = True
-        self._ticker.wake()
-        deadline = time.monotonic() + wait
-        pending = list(entries)
-        while pending:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                break
-            for e in pending:
-                if e.task.busy_for() > self._ticker.deadline:
-                    e.task.interrupt()
-            pending[0].done.wait(min(0.05, remaining))
-            pending = [e for e in pending if not e.done.is_set()]
-        for e in pending:
-            if not self._abandon(e, wait):
-                log.warn(_TAG, f"task {e.task.id} did not end within {wait} s of its preemption")
-        return [e.task.id for e in entries]
-
-    def _abandon(self, entry, waited):
-        """Gives up on a preempted task whose tick does not return. False if its tick returned meanwhile."""
-        task = entry.task
-        with self._lock:
-            if not entry.busy or entry.abandoned:
-                return False
-            activity = task.activity() or "its tick"
-            message = (f"Preempted, but {activity} did not return within {waited:g} s ({task.busy_for():.1f} s "
-                       "blocked): the task is abandoned. Its thread is left to the skill (Python cannot stop a "
-                       "thread); if the skill returns, onPreempt and onEnd run then")
-            entry.abandoned = True
-            task.abandon(message)
-            self._tasks.pop(task.id, None)
-            self._recent[task.id] = entry
-        log.error(_TAG, f"task {task.id}: {message}")
-        self._notify_progress(task)
-        entry.done.set()
-        return True
+        return self._table.preempt(task_id, wait)
 
     preempt = preempt_task
 
-    def wait_task(self, task_id, timeout=None):
+    def wait_task(self, task_id, timeout=None) -> State | None:
         """Waits until a task ends (or ended recently); returns its final state (None on timeout).
 
         Raises:
             CommandError: no such task.
         """
-        with self._lock:
-            entry = self._tasks.get(task_id) or self._recent.get(task_id)
-        if entry is None:
-            raise CommandError(f"no task {task_id}")
-        if not entry.done.wait(timeout):
-            return None
-        return State.Failure if entry.abandoned or entry.error else entry.task.state
+        return self._table.wait(task_id, timeout)
 
     def print_task(self, task_id):
         """The task's tree as text."""
-        return self._entry(task_id).task.print_tree()
+        return self._table.print_tree(task_id)
 
     def clear_tasks(self):
         """Preempts and forgets every task."""
-        self.preempt_task(-1)
-        with self._lock:
-            self._tasks.clear()
+        self._table.clear()
 
     # --- observers ------------------------------------------------------------------------------
     def observe_task_progress(self, callback):
         """``callback(task)`` after each tick of a task (the final one included), and once a second for a paused
         task, on the ticker thread."""
-        self._progress_observers.append(callback)
+        self._table.observe_progress(callback)
 
     def observe_tick(self, callback):
         """``callback()`` after each tick loop over all tasks, on the ticker thread."""
-        self._tick_observers.append(callback)
-
-    # --- ticking (the ticker thread) ------------------------------------------------------------
-    def _notify_progress(self, task):
-        for cb in self._progress_observers:
-            try:
-                cb(task)
-            except BaseException as exc:  # noqa: BLE001 - an observer must not stop the ticking
-                log.error(_TAG, f"progress observer raised {type(exc).__name__}: {exc}")
-
-    def _tick_entry(self, entry, thread):
-        """One tick of one task on ``thread`` (a TickerThread); its progress; its end."""
-        task = entry.task
-        entry.urgent = False
-        before = task.ticks
-        entry.busy = True
-        thread.begin(entry)
-        try:
-            try:
-                state = task.tick()
-            except BaseException as exc:  # noqa: BLE001 - the engine isolates skills; the last line of defence
-                log.error(_TAG, f"task {task.id}: the tick raised {type(exc).__name__}: {exc}")
-                entry.error = f"{type(exc).__name__}: {exc}"
-                task.end_with_error(f"the tick raised {entry.error}")
-                state = State.Failure
-        finally:
-            with self._lock:
-                entry.busy = False
-                abandoned = entry.abandoned
-            detached = thread.end()
-        if abandoned:
-            task.preempt_now()
-            self._release(task)
-            log.warn(_TAG, f"task {task.id}: the abandoned tick returned; its tree is preempted")
-            return
-        finished = state in (State.Success, State.Failure) or entry.error is not None
-        now = time.monotonic()
-        if task.ticks != before or finished or detached or now - entry.published >= HEARTBEAT:
-            entry.published = now
-            self._notify_progress(task)
-        if finished:
-            with self._lock:
-                self._tasks.pop(task.id, None)
-                self._recent[task.id] = entry
-                while len(self._recent) > 100:
-                    self._recent.pop(next(iter(self._recent)))
-            self._release(task)
-            entry.done.set()
-            log.info(_TAG, f"task {task.id} ended: {state.name} {task.message[:300]}".rstrip())
-
-    def _heartbeat_blocked(self, entry):
-        """The progress of a task blocked on another thread, once a second (it says that it is blocked)."""
-        now = time.monotonic()
-        if now - entry.published >= HEARTBEAT:
-            entry.published = now
-            self._notify_progress(entry.task)
-
-    def _tick_loop(self, thread):
-        with self._lock:
-            entries = list(self._tasks.values())
-        for entry in entries:
-            if entry.busy:
-                self._heartbeat_blocked(entry)
-                continue
-            self._tick_entry(entry, thread)
-            if thread.detached:
-                return  # this thread stays with the blocked task; a new one ticks the others
-        for cb in self._tick_observers:
-            try:
-                cb()
-            except BaseException as exc:  # noqa: BLE001 - an observer must not stop the ticking
-                log.error(_TAG, f"tick observer raised {type(exc).__name__}: {exc}")
-
-    def _tick_urgent(self, thread):
-        with self._lock:
-            entries = [e for e in self._tasks.values() if e.urgent and not e.busy]
-        for entry in entries:
-            self._tick_entry(entry, thread)
-            if thread.detached:
-                return
-
-    def _on_detached(self, entry, took, thread):
-        """The ticker left ``thread`` to a task whose tick overran the deadline (the supervisor's thread)."""
-        task = entry.task
-        log.warn(_TAG, f"task {task.id} is blocked: its tick has run {took:.2f} s (tick deadline "
-                       f"{self._ticker.deadline:g} s) in {task.activity() or 'the tree'}; the other tasks go on "
-                       f"without it (its thread {thread.name} waits for it)")
-        entry.published = 0.0  # its next heartbeat reports it blocked at once
-
-    def _release(self, task):
-        """Gives the node ids of a finished task back (the progress messages carry ids as int16). The task id
-        (the root's) is given back only after RELEASE_DELAY more tasks ended, so that clients do not confuse a
-        new task with a recent one."""
-        for node in task.nodes():
-            if node is not task.root:
-                SkillCore.gen_id.removeId(node.id)
-        self._ended_ids.append(task.id)
-        while len(self._ended_ids) > RELEASE_DELAY:
-            SkillCore.gen_id.removeId(self._ended_ids.popleft())
+        self._table.observe_tick(callback)
 
     # --- shutdown -------------------------------------------------------------------------------
     def shutdown(self, remove_skills=True):
@@ -661,16 +268,14 @@ class SkillManager:
         if self._shutdown:
             return
         self._shutdown = True
-        if self.has_tasks() and self._ticker.alive():
-            self.preempt_task(-1, wait=3.0)
-        self._ticker.stop()
+        ticker = self._table.ticker
+        if self._table.has_tasks() and ticker.alive():
+            self._table.preempt(-1, wait=3.0)
+        ticker.stop()
         if remove_skills:
             if hasattr(self._wmi, "wait_timeout"):
                 self._wmi.wait_timeout = 0.5  # the world model may be shutting down too (roslaunch)
-            for label, eid in list(self._skill_elements.items()):
-                if not self._remove_element(eid, f"skill {label}"):
-                    log.warn(_TAG, "the world model is not reachable: the skills stay registered (they are removed "
-                                   "when this manager starts again)")
-                    break
-            self._skill_elements.clear()
+            if not self._registry.remove_all():
+                log.warn(_TAG, "the world model is not reachable: the skills stay registered (they are removed "
+                               "when this manager starts again)")
         log.info(_TAG, f"{self._node_name}: shut down")

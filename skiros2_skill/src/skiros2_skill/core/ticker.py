@@ -9,11 +9,12 @@ looks every half deadline while there are tasks, so a blocked tick holds the oth
 thread finishes that one tick (its bookkeeping included) and ends. The supervisor also restarts the ticker thread
 if it ever dies, with an error log that says so.
 
-The ticker is plain Python; what it ticks is its *owner* (the SkillManager):
+The ticker is plain Python; what it ticks is its *owner* (the skill manager's TaskTable, ``task_table.py``):
 
 - ``owner.has_tasks()``: True while there is a task;
-- ``owner._tick_loop(thread)``: tick every task once (``thread`` is the :class:`TickerThread` it runs on);
-- ``owner._tick_urgent(thread)``: tick the tasks that must not wait for the period (new, preempted).
+- ``owner.tick_loop(thread)``: tick every task once (``thread`` is the :class:`TickerThread` it runs on);
+- ``owner.tick_urgent(thread)``: tick the tasks that must not wait for the period (new, preempted);
+- ``owner.on_detached(entry, took, thread)``: the supervisor left ``thread`` to the blocked task ``entry``.
 
 Before each task's tick the owner calls ``thread.begin(entry)``, after it ``thread.end()``, and stops its loop
 when ``thread.detached`` became true meanwhile.
@@ -83,7 +84,7 @@ class Ticker:
     """Ticks the owner's tasks at ``rate`` Hz on a supervised thread (see the module documentation).
 
     Args:
-        owner: the SkillManager.
+        owner: what it ticks (a TaskTable; see the module documentation).
         rate: ticks per second.
         deadline: seconds one task's tick may take before the ticking goes on without it on a new thread.
 
@@ -208,7 +209,7 @@ class Ticker:
                             self._woken = False
                             self._cond.release()
                             try:
-                                owner._tick_urgent(t)
+                                owner.tick_urgent(t)
                             finally:
                                 self._cond.acquire()
                             continue
@@ -221,7 +222,7 @@ class Ticker:
                 log.error(_TAG, "The ticker's supervisor thread died: restarting it")
                 self._start_supervisor()
             started = time.monotonic()
-            owner._tick_loop(t)
+            owner.tick_loop(t)
             if t.detached:
                 return
             self.loops += 1
@@ -270,4 +271,4 @@ class Ticker:
                 self.detached += 1
                 self._replace()
                 self._cond.notify_all()
-        self._owner._on_detached(entry, took, t)
+        self._owner.on_detached(entry, took, t)

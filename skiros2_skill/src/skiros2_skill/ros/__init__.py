@@ -2,7 +2,8 @@
 
 - ``utils``: SkillHolder (from ``core.skill_holder``, the original's import path) and its message form
 - ``skill_manager``: SkillManagerNode (the node) and SkillManager (the core manager with the ROS defaults)
-- ``progress``: the ``~monitor`` messages (TreeProgress of one task), encoded fast
+- ``command_server``: the node's services ``~command`` and ``~get_skills``
+- ``progress``: the ``~monitor`` messages (TreeProgress of one task), encoded fast, and the node's progress topics
 - ``skill_manager_interface``: SkillManagerInterface, the client of one manager
 - ``skill_layer_interface``: SkillLayerInterface, the client of every manager found by discovery
 - ``discovery_interface``: DiscoverableNode and DiscoveryInterface (``/skill_managers/*``)

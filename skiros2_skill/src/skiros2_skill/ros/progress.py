@@ -8,7 +8,9 @@ Two ways to the same bytes on the wire:
   at each tick: a third to a fifth of the cost of building and serializing genpy messages, which matters at 20
   tasks x 30 nodes x 25 Hz. :class:`RawTreeProgress` carries those bytes through ``rospy.Publisher.publish``.
 
-Both read the tree through ``Task.snapshot()`` (root first, parents before children).
+Both read the tree through ``Task.snapshot()`` (root first, parents before children). :class:`ProgressPublisher`
+publishes them for a skill manager: ``~monitor`` after each tick of a task, ``~tick_rate`` after each tick loop,
+and ``~set_debug`` switches the parameters into the messages.
 """
 
 from __future__ import annotations
@@ -16,9 +18,12 @@ from __future__ import annotations
 import struct
 
 import skiros2_common.ros.utils as utils
+import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 
-__all__ = ["ProgressEncoder", "RawTreeProgress", "i16", "snapshot_to_msg", "tree_progress"]
+__all__ = ["ProgressEncoder", "ProgressPublisher", "RawTreeProgress", "i16", "snapshot_to_msg", "tree_progress"]
+
+_TAG = "SkillManager"
 
 _U32 = struct.Struct("<I")
 _I16X2 = struct.Struct("<hh")
@@ -114,3 +119,61 @@ class ProgressEncoder:
     def message(self, task):
         """A RawTreeProgress of ``task`` to publish."""
         return RawTreeProgress(self.encode(task))
+
+
+class ProgressPublisher:
+    """The progress topics of a skill manager node: ``~monitor`` (TreeProgress of one task, after each of its
+    ticks; nothing is encoded while nobody listens), ``~tick_rate`` (std_msgs/Empty after each tick loop) and
+    ``~set_debug`` (std_msgs/Bool: true puts every node's parameters into the progress).
+
+    Args:
+        manager: the SkillManager whose tasks it publishes (it observes their progress and the tick loops).
+        name: the node name (the ``robot`` field of the messages).
+    """
+
+    def __init__(self, manager, name):
+        import rospy
+        from std_msgs.msg import Bool, Empty
+
+        self._rospy = rospy
+        self._name = name
+        self._debug = False
+        self._encoder = ProgressEncoder(name)
+        self._monitor_pub = rospy.Publisher("~monitor", msgs.TreeProgress, queue_size=20)
+        self._tick_pub = rospy.Publisher("~tick_rate", Empty, queue_size=20)
+        self._empty = Empty()
+        self._debug_sub = rospy.Subscriber("~set_debug", Bool, self._on_set_debug)
+        manager.observe_task_progress(self.publish_progress)
+        manager.observe_tick(self.publish_tick)
+
+    @property
+    def debug(self):
+        """True while the progress carries every node's parameters (``~set_debug``)."""
+        return self._debug
+
+    def _on_set_debug(self, msg):
+        debug, changed = bool(msg.data), bool(msg.data) != self._debug
+        self._debug = debug   # before the log line: who reads it may rely on the new mode
+        if changed:
+            log.info(_TAG, "debug on: progress messages carry the parameters of every node" if debug else
+                     "debug off")
+
+    def publish_tick(self):
+        """One ``~tick_rate`` message (a tick loop is over)."""
+        try:
+            self._tick_pub.publish(self._empty)
+        except self._rospy.ROSException:
+            pass
+
+    def publish_progress(self, task):
+        """The ``~monitor`` message of ``task``, when somebody listens."""
+        pub = self._monitor_pub
+        if pub.get_num_connections() == 0:
+            return
+        try:
+            if self._debug:
+                pub.publish(tree_progress(task, self._name, with_params=True))
+            else:
+                pub.publish(self._encoder.message(task))
+        except self._rospy.ROSException:
+            pass

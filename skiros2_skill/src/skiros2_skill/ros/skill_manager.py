@@ -13,7 +13,8 @@ Node ``/<robot_name>`` (``rosrun skiros2_skill skill_manager_node __name:=test_r
   wait for the world model at start, default 60).
 
 Programmatic use (tests, other nodes) goes through :class:`SkillManager` (the core manager on the ROS world model);
-the ROS side is :class:`SkillManagerNode`.
+the ROS side is :class:`SkillManagerNode`, which puts together the progress topics (``progress.py``), the services
+(``command_server.py``) and discovery.
 """
 
 from __future__ import annotations
@@ -21,15 +22,11 @@ from __future__ import annotations
 import threading
 import time
 
-import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 from skiros2_common.core.utils import camelize
 from skiros2_skill.core import skill_manager as core
 from skiros2_skill.core.skill_manager import CommandError, SkillLoadError
 from skiros2_skill.core.ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker, positive_number
-
-from .progress import ProgressEncoder, i16, tree_progress
-from .utils import DeserializationError, SkillHolder
 
 __all__ = ["CommandError", "ParameterError", "SkillLoadError", "SkillManager", "SkillManagerNode", "Ticker", "camelize",
            "main"]
@@ -90,7 +87,9 @@ def _positive_param(name, default, unit):
 
 
 class SkillManagerNode:
-    """The ROS side of a SkillManager: services, topics, parameters and discovery (see the module doc).
+    """The ROS side of a SkillManager: parameters, the world model connection, the progress topics
+    (:class:`~skiros2_skill.ros.progress.ProgressPublisher`), the services
+    (:class:`~skiros2_skill.ros.command_server.CommandServer`) and discovery (see the module doc).
 
     Args:
         stop: an Event set when the node is asked to stop (ends the wait for the world model early).
@@ -98,16 +97,14 @@ class SkillManagerNode:
 
     def __init__(self, stop=None):
         import rospy
-        from std_msgs.msg import Bool, Empty
 
-        import skiros2_msgs.msg as msgs
-        import skiros2_msgs.srv as srvs
         from skiros2_world_model.ros.world_model_interface import WmException
 
+        from .command_server import CommandServer
         from .discovery_interface import DiscoverableNode
+        from .progress import ProgressPublisher
 
         self._rospy = rospy
-        self._msgs = msgs
         self._stop = stop if stop is not None else threading.Event()
         self.name = rospy.get_name()
         prefix = rospy.get_param("~prefix", "")
@@ -121,34 +118,32 @@ class SkillManagerNode:
         wmi = self._connect(float(rospy.get_param("~wm_timeout", 60.0)), full_name, WmException)
         self.manager = SkillManager(prefix, full_name, verbose, wmi=wmi, node_name=self.name, tick_rate=rate,
                                     tick_deadline=deadline)
-        self.failed = []
-        for package in _param_list("~libraries_list"):
-            try:
-                self.manager.load_skills(package)
-            except SkillLoadError as exc:
-                self.failed.append(package)
-                log.error(_TAG, str(exc))
-        for name in _param_list("~primitive_list") + _param_list("~skill_list"):
-            try:
-                self.manager.add_skill(name)
-            except SkillLoadError as exc:
-                self.failed.append(name)
-                log.error(_TAG, str(exc))
-        self._debug = False
-        self._encoder = ProgressEncoder(self.name)
-        self._monitor_pub = rospy.Publisher("~monitor", msgs.TreeProgress, queue_size=20)
-        self._tick_pub = rospy.Publisher("~tick_rate", Empty, queue_size=20)
-        self._empty = Empty()
-        self._debug_sub = rospy.Subscriber("~set_debug", Bool, self._on_set_debug)
-        self.manager.observe_task_progress(self._publish_progress)
-        self.manager.observe_tick(self._publish_tick)
-        self._command_srv = rospy.Service("~command", srvs.SkillCommand, self._on_command)
-        self._get_skills_srv = rospy.Service("~get_skills", srvs.ResourceGetDescriptions, self._on_get_skills)
+        self.failed = self._load(_param_list("~libraries_list"),
+                                 _param_list("~primitive_list") + _param_list("~skill_list"))
+        self.progress = ProgressPublisher(self.manager, self.name)
+        self.commands = CommandServer(self.manager, self.name)  # ~get_skills last: the skills are loaded
         self._discovery = DiscoverableNode()
         self._discovery.init_discovery("skill_managers", self.name)
         skills = ", ".join(self.manager.skills) or "none"
         problems = f"; NOT loaded: {', '.join(self.failed)} (see the errors above)" if self.failed else ""
         log.info(_TAG, f"{self.name} ready ({rate:g} Hz), robot {self.manager.robot.id}, skills: {skills}{problems}")
+
+    def _load(self, packages, skills):
+        """Loads the libraries and adds the skills; returns the names that failed (each logged as an error)."""
+        failed = []
+        for package in packages:
+            try:
+                self.manager.load_skills(package)
+            except SkillLoadError as exc:
+                failed.append(package)
+                log.error(_TAG, str(exc))
+        for name in skills:
+            try:
+                self.manager.add_skill(name)
+            except SkillLoadError as exc:
+                failed.append(name)
+                log.error(_TAG, str(exc))
+        return failed
 
     def _connect(self, timeout, author, wm_exception):
         from skiros2_world_model.ros.world_model_interface import WorldModelInterface
@@ -162,87 +157,6 @@ class SkillManagerNode:
                     raise
                 log.warn(_TAG, f"waiting for the world model: {exc}")
 
-    # --- topics ---------------------------------------------------------------------------------
-    def _on_set_debug(self, msg):
-        debug, changed = bool(msg.data), bool(msg.data) != self._debug
-        self._debug = debug   # before the log line: who reads it may rely on the new mode
-        if changed:
-            log.info(_TAG, "debug on: progress messages carry the parameters of every node" if debug else
-                     "debug off")
-
-    def _publish_tick(self):
-        try:
-            self._tick_pub.publish(self._empty)
-        except self._rospy.ROSException:
-            pass
-
-    def _publish_progress(self, task):
-        pub = self._monitor_pub
-        if pub.get_num_connections() == 0:
-            return
-        try:
-            if self._debug:
-                pub.publish(tree_progress(task, self.name, with_params=True))
-            else:
-                pub.publish(self._encoder.message(task))
-        except self._rospy.ROSException:
-            pass
-
-    # --- services -------------------------------------------------------------------------------
-    def _on_get_skills(self, _req):
-        import skiros2_msgs.srv as srvs
-
-        return srvs.ResourceGetDescriptionsResponse(list=[h.toMsg() for h in self.manager.skills.values()])
-
-    def _on_command(self, req):
-        import skiros2_msgs.srv as srvs
-
-        Request = srvs.SkillCommandRequest
-        action = req.action
-        author = req.author or "unknown"
-        try:
-            if action == Request.START:
-                if req.execution_id == -1:
-                    holders = self._holders(req.skills)
-                    tid = self.manager.add_task(holders, author, start=True)
-                else:
-                    tid = self.manager.execute_task(req.execution_id)
-                log.info(_TAG, f"~command start from {author}: task {tid}")
-                return srvs.SkillCommandResponse(ok=True, execution_id=i16(tid))
-            if action == Request.PAUSE:
-                self.manager.pause(req.execution_id)
-                return srvs.SkillCommandResponse(ok=True, execution_id=req.execution_id)
-            if action == Request.PREEMPT:
-                self.manager.preempt_task(req.execution_id)
-                log.info(_TAG, f"~command preempt from {author}: task {req.execution_id}")
-                return srvs.SkillCommandResponse(ok=True, execution_id=req.execution_id)
-            if action == Request.TICK_ONCE:
-                holders = self._holders(req.skills) if req.skills and req.execution_id == -1 else None
-                ids = self.manager.tick_once(req.execution_id, holders, author)
-                tid = ids[0] if holders else req.execution_id
-                return srvs.SkillCommandResponse(ok=True, execution_id=i16(tid))
-            log.error(_TAG, f"~command from {author}: unknown action '{action}' (use start, pause, preempt or "
-                            "tick_once)")
-        except CommandError as exc:
-            log.error(_TAG, f"~command {action} from {author} refused: {exc}")
-        except Exception as exc:  # a bug must not take the service down
-            import traceback
-
-            log.error(_TAG, f"~command {action} from {author} failed: {type(exc).__name__}: {exc}\n"
-                            f"{traceback.format_exc()}")
-        return srvs.SkillCommandResponse(ok=False, execution_id=-1)
-
-    def _holders(self, descriptions):
-        holders = []
-        for d in descriptions:
-            try:
-                params = utils.deserializeParamMap(d.params)
-            except DeserializationError as exc:
-                raise CommandError(f"skill {d.type}:{d.name}: malformed param JSON: {exc}") from None
-            holders.append(SkillHolder(self.name, d.type, d.name, params))
-        return holders
-
-    # --- shutdown -------------------------------------------------------------------------------
     def shutdown(self):
         self._discovery.shutdown_discovery()
         self.manager.shutdown()
