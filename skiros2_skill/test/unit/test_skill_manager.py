@@ -100,3 +100,12 @@ def test_a_manager_needs_a_world_model_and_refuses_tasks_after_shutdown(manager)
     manager.shutdown()
     with pytest.raises(CommandError, match="shutting down"):
         manager.add_task([scripted(manager, "a")])
+
+
+def test_a_holder_with_children_becomes_a_compound_node_with_those_children(manager):
+    manager.add_skill("test_skill_sequence")
+    compound = manager.skills["test_skill_sequence"].copy()
+    compound(scripted(manager, "first"), scripted(manager, "second"))
+    tid = manager.add_task([compound], start=True)
+    assert manager.wait_task(tid, timeout=5) is State.Success
+    assert journal.events(event="execute") == [("execute", "first"), ("execute", "second")]

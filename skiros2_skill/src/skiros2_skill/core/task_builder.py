@@ -1,6 +1,7 @@
 """From the SkillHolders of a command to the tree of a task, refusing what cannot run.
 
-Each holder becomes a SkillWrapper under a new Root (run in sequence). The values a holder carries become the
+Each holder becomes a SkillWrapper under a new Root (run in sequence); the children of a holder become the
+node's children (a compound skill given children runs them instead of expanding its own). The values a holder carries become the
 node's defaults, so that the blackboard does not override them; parameters not sent keep the description's
 defaults. Refused, with a :class:`CommandError` that says why: an unknown skill, implementation or parameter, a
 value of the wrong type, NaN or infinity in a value.
@@ -111,5 +112,7 @@ class TaskBuilder:
             _refuse_non_finite(param, f"{stype}:{name}")
             mine.makeDefault(list(param.values))
         for child in holder.children:
-            node.addChild(self._make_node(child))
+            child_node, child_extra = self._make_node(child)
+            node.addChild(child_node)
+            extra.update(child_extra)
         return node, extra
