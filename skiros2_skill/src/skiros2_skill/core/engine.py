@@ -45,6 +45,7 @@ from py_trees.common import Status
 import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import ParamOptions, State
 from skiros2_common.core.params import ParamHandler
+from skiros2_common.core.vocabulary import STATE_PROPERTY, Progress
 from skiros2_common.core.world_element import Element
 
 from .blackboard import merge, read, sync_elements
@@ -59,15 +60,15 @@ _TO_STATUS = {State.Success: Status.SUCCESS, State.Failure: Status.FAILURE, Stat
 _FROM_STATUS = {Status.SUCCESS: State.Success, Status.FAILURE: State.Failure, Status.RUNNING: State.Running,
                 Status.INVALID: State.Failure}
 _RUNNING = State.Running
-_STATE_PROPERTY = "skiros:StateProperty"
 _MAX_FAILURES = 50
 _DUMP_LIMIT = 3000
 
-CODE_START_ERROR = -404
-CODE_TICK_ERROR = -405
-CODE_PREEMPT_ERROR = -406
-CODE_PRECONDITION = -1
-CODE_HOLD = -2
+# the progress codes of the vocabulary, under the names this module had
+CODE_START_ERROR = Progress.START_EXCEPTION
+CODE_TICK_ERROR = Progress.TICK_EXCEPTION
+CODE_PREEMPT_ERROR = Progress.PREEMPT_EXCEPTION
+CODE_PRECONDITION = Progress.PRECONDITION_FAILED
+CODE_HOLD = Progress.HOLD_CONDITION_FAILED
 
 
 class SkillNotAvailable(Exception):
@@ -229,7 +230,7 @@ class TaskContext:
                 return self._start_wrapper(node)
             return self._start_generic(node)
         except BaseException as exc:  # noqa: BLE001 - any failure of a skill fails its node, not the ticker
-            state = self._fail_with_exception(node, exc, CODE_START_ERROR, "start")
+            state = self._fail_with_exception(node, exc, Progress.START_EXCEPTION, "start")
             if _escapes(exc):
                 raise
             return state
@@ -286,7 +287,7 @@ class TaskContext:
         if not ok:
             if len(failures) > 1:
                 message = "; ".join(f"{label}: {text}" for label, text in failures)
-            node._setProgress(message, CODE_PRECONDITION)
+            node._setProgress(message, Progress.PRECONDITION_FAILED)
             node._setState(State.Failure)
             self.record_failure(node, message)
             return State.Failure
@@ -326,11 +327,11 @@ class TaskContext:
             try:
                 node.preempt()
             except BaseException as exc:  # noqa: BLE001 - any failure of a skill is the skill's
-                self._fail_with_exception(node, exc, CODE_PREEMPT_ERROR, "preempt")
+                self._fail_with_exception(node, exc, Progress.PREEMPT_EXCEPTION, "preempt")
                 if _escapes(exc) and not isinstance(exc, TaskInterrupted):
                     raise
         self._unlock(node)
-        node._setProgress(message, CODE_HOLD)
+        node._setProgress(message, Progress.HOLD_CONDITION_FAILED)
         node._setState(State.Failure)
         merge(self.blackboard, node._params)
         self.record_failure(node, message)
@@ -360,7 +361,7 @@ class TaskContext:
                 if state is not State.Success and state is not State.Failure:
                     message = f"execute returned {state.name}; expected Running, Success or Failure"
                     log.error(_TAG, f"{node.type}:{node.label}: {message}")
-                    node._setProgress(message, CODE_TICK_ERROR)
+                    node._setProgress(message, Progress.TICK_EXCEPTION)
                     node._setState(State.Failure)
                     self.record_failure(node, message)
                     state = State.Failure
@@ -376,7 +377,7 @@ class TaskContext:
         except TaskInterrupted:
             raise  # the task is preempted: its preemption stops this node (onPreempt, onEnd)
         except BaseException as exc:  # noqa: BLE001 - any failure of a skill fails its node, not the ticker
-            state = self._fail_with_exception(node, exc, CODE_TICK_ERROR, "tick")
+            state = self._fail_with_exception(node, exc, Progress.TICK_EXCEPTION, "tick")
             if _escapes(exc):
                 raise
             return state
@@ -394,7 +395,7 @@ class TaskContext:
             self._unlock(node)
             merge(self.blackboard, node._params)
         except BaseException as exc:  # noqa: BLE001 - any failure of a skill is the skill's
-            self._fail_with_exception(node, exc, CODE_PREEMPT_ERROR, "preempt")
+            self._fail_with_exception(node, exc, Progress.PREEMPT_EXCEPTION, "preempt")
             if _escapes(exc) and not isinstance(exc, TaskInterrupted):
                 raise  # a Ctrl-C of the script that ticks (the interrupt of a preempted task is done with here)
 
@@ -418,7 +419,7 @@ class TaskContext:
             if param is None or not param._values or not _concrete(param._values[0]):
                 continue
             element = param._values[0]
-            element.setProperty(_STATE_PROPERTY, "Busy")
+            element.setProperty(STATE_PROPERTY, "Busy")
             self._write_properties(element)
             locked.append((key, element.id))
         node._locked = locked
@@ -438,7 +439,7 @@ class TaskContext:
                     element = self.wmi.get_element(eid)
                 if element is None:
                     continue
-                element.setProperty(_STATE_PROPERTY, "Idle")
+                element.setProperty(STATE_PROPERTY, "Idle")
                 self._write_properties(element)
             except Exception as exc:
                 log.error(_TAG, f"{node.type}:{node.label}: cannot release the lock on {eid}: {exc}")

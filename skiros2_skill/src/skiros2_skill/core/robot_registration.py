@@ -9,12 +9,12 @@ with its devices, in the scene; a robot without template is added as a bare ``co
 from __future__ import annotations
 
 import skiros2_common.tools.logger as log
+from skiros2_common.core.vocabulary import CONTAIN, HAS_SKILL, SCENE_ROOT, SKILL_MGR
 from skiros2_common.core.world_element import SELF, Element
 
 __all__ = ["register_robot", "remove_element"]
 
 _TAG = "SkillManager"
-SCENE_ROOT = "skiros:Scene-0"
 
 
 def remove_element(wmi, eid, what):
@@ -39,7 +39,7 @@ def _instanciate_robot(wmi, name):
         template = wmi.get_template_element(name)
     except Exception as exc:  # WmException: no template individual of that name
         log.debug(_TAG, f"no template {name}: {exc}")
-    in_scene = [{"src": SCENE_ROOT, "type": "skiros:contain", "dst": SELF}]
+    in_scene = [{"src": SCENE_ROOT, "type": CONTAIN, "dst": SELF}]
     if template is not None:
         robot = wmi.instanciate(name, recursive=True, relations=in_scene)
         starts = template.getRelations(subj=SELF, pred="skiros:hasStartLocation")
@@ -52,7 +52,7 @@ def _instanciate_robot(wmi, name):
                    "ontology: adding a bare cora:Robot. Give it devices in a robot description file "
                    "(an owl:NamedIndividual of type cora:Robot in the world model's workspace_dir).")
     robot = Element("cora:Robot", name)
-    robot.addRelation(SCENE_ROOT, "skiros:contain", SELF)
+    robot.addRelation(SCENE_ROOT, CONTAIN, SELF)
     wmi.add_element(robot)
     return robot
 
@@ -74,12 +74,12 @@ def register_robot(wmi, name, manager_name):
     robot = wmi.resolve_element(Element("cora:Robot", name))
     if robot is not None:
         log.info(_TAG, f"Found robot {robot.id} ({name}) in the world model: reusing it")
-        for r in robot.getRelations(subj=SELF, pred="skiros:hasSkill"):
+        for r in robot.getRelations(subj=SELF, pred=HAS_SKILL):
             remove_element(wmi, r["dst"], f"skill {r['dst']} left by a previous run")
     else:
         robot = _instanciate_robot(wmi, name)
     robot = wmi.get_element(robot.id)
-    robot.setProperty("skiros:SkillMgr", manager_name)
+    robot.setProperty(SKILL_MGR, manager_name)
     wmi.update_element_properties(robot)
     robot = wmi.get_element(robot.id)
     log.info(_TAG, f"Registered robot {robot.id} ({name}), skiros:SkillMgr {manager_name}")

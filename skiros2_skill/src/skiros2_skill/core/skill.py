@@ -32,6 +32,7 @@ from skiros2_common.core.abstract_skill import ParamOptions, SkillCore, SkillDes
 from skiros2_common.core.params import Param, ParamHandler, ParamTypes  # noqa: F401
 from skiros2_common.core.primitive import PrimitiveBase  # noqa: F401
 from skiros2_common.core.utils import with_prefix
+from skiros2_common.core.vocabulary import Progress
 from skiros2_common.core.world_element import Element  # noqa: F401
 
 from .processors import *  # noqa: F401,F403  (the original re-exports its processors from here)
@@ -237,9 +238,9 @@ class Root(SkillInterface):
 
     def execute(self):
         if self._state == State.Success:
-            self._setProgress("End", 1)
+            self._setProgress("End", Progress.END)
         elif self._state == State.Failure:
-            self._setProgress("End", -1)
+            self._setProgress("End", -Progress.END)
         return self._state
 
 

@@ -33,6 +33,7 @@ import copy
 
 import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import State
+from skiros2_common.core.utils import DEFAULT_PREFIX
 
 from .instanciator import SkillInstanciator
 from .robot_registration import register_robot
@@ -76,7 +77,7 @@ class SkillManager:
                             "skiros2_skill.ros.skill_manager.SkillManager connects to the ROS world model itself")
         if node_name is None:
             node_name = "/" + agent_name.rsplit(":", 1)[-1]
-        self._prefix = prefix or "skiros"
+        self._prefix = prefix or DEFAULT_PREFIX
         self._agent_name = agent_name
         self._node_name = node_name
         self._wmi = wmi

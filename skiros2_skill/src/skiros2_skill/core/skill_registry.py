@@ -11,7 +11,8 @@ condition elements, linked to the robot by ``skiros:hasSkill``; its type gets th
 from __future__ import annotations
 
 import skiros2_common.tools.logger as log
-from skiros2_common.core.utils import camelize
+from skiros2_common.core.utils import camelize, with_prefix
+from skiros2_common.core.vocabulary import HAS_SKILL
 from skiros2_common.core.world_element import SELF
 
 from .robot_registration import remove_element
@@ -109,7 +110,7 @@ class SkillRegistry:
             return None
         self._define_class(instance)
         element = instance.toElement()
-        element.addRelation(self._robot_id, "skiros:hasSkill", SELF)
+        element.addRelation(self._robot_id, HAS_SKILL, SELF)
         try:
             self._wmi.add_element(element)
         except Exception as exc:
@@ -148,7 +149,7 @@ class SkillRegistry:
             module = type(description if description is not None else instance).__module__
             parent = "skiros:Skill"
             for part in module.split("."):
-                cls = "skiros:" + camelize(part)
+                cls = with_prefix(camelize(part))
                 if cls not in self._known_classes:
                     if not self._has_parent_class(cls):
                         wmi.add_class(cls, parent)

@@ -39,8 +39,9 @@ from py_trees.common import Status
 
 import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import State
+from skiros2_common.core.vocabulary import Progress
 
-from .engine import CODE_PREEMPT_ERROR, TaskContext, TaskInterrupted
+from .engine import TaskContext, TaskInterrupted
 from .skill import Root, SkillInterface
 
 __all__ = ["Task", "TaskInterrupted", "raise_in_thread"]
@@ -255,7 +256,7 @@ class Task:
         self.ctx.record_failure(self.root, text)
         self._stop_tree()
         self.root._setState(State.Failure)
-        self.root._setProgress("End", -1)
+        self.root._setProgress("End", -Progress.END)
         self._state = State.Failure
 
     def end_with_error(self, text):
@@ -364,8 +365,8 @@ class Task:
     def _mark_blocked(self, out):
         node = self.ctx.active if self._ticking_since is not None else None
         if self._abandoned is not None:
-            text, state, code = self._abandoned, _STATE_VALUE[State.Failure], CODE_PREEMPT_ERROR
-            out[0].update(state=state, progress_code=-1, progress_message=text)
+            text, state, code = self._abandoned, _STATE_VALUE[State.Failure], Progress.PREEMPT_EXCEPTION
+            out[0].update(state=state, progress_code=-Progress.END, progress_message=text)
         else:
             text = self.blocked_message() or "Blocked"
             state = code = None

@@ -28,6 +28,7 @@ import queue
 import sys
 import time
 
+from skiros2_common.core.vocabulary import Progress
 from skiros2_skill.core.param_checks import non_finite
 
 EXIT_OK = 0
@@ -284,7 +285,7 @@ def cmd_run(args, master):
                     for line in _progress_lines(msg, last, t0):
                         print(line, flush=True)
                 root = msg.progress[0]
-                if root.parent_id == -1 and abs(root.progress_code) == 1 and root.state in (1, 2):
+                if root.parent_id == -1 and abs(root.progress_code) == Progress.END and root.state in (1, 2):
                     ok = root.state == 1
                     failure = ""
                     if not ok:

@@ -20,6 +20,7 @@ import threading
 import time
 
 import skiros2_common.tools.logger as log
+from skiros2_common.core.vocabulary import SKILL_MGR
 from skiros2_common.core.world_element import Element
 
 from .discovery_interface import DiscoveryInterface
@@ -111,10 +112,10 @@ class SkillLayerInterface(DiscoveryInterface):
         """
         if isinstance(name, Element):
             element = name
-            if not element.hasProperty("skiros:SkillMgr", not_none=True):
+            if not element.hasProperty(SKILL_MGR, not_none=True):
                 log.warn(_TAG, f"{element.printState()} has no skiros:SkillMgr: not a robot with a skill manager")
                 return None
-            name = element.getProperty("skiros:SkillMgr").value
+            name = element.getProperty(SKILL_MGR).value
         if not name:
             return None
         with self._agents_lock:

@@ -23,7 +23,7 @@ import threading
 import time
 
 import skiros2_common.tools.logger as log
-from skiros2_common.core.utils import camelize
+from skiros2_common.core.utils import DEFAULT_PREFIX, camelize
 from skiros2_skill.core import skill_manager as core
 from skiros2_skill.core.skill_manager import CommandError, SkillLoadError
 from skiros2_skill.core.ticker import DEFAULT_TICK_DEADLINE, DEFAULT_TICK_RATE, Ticker, positive_number
@@ -114,7 +114,7 @@ class SkillManagerNode:
         rate = _positive_param("~tick_rate", DEFAULT_TICK_RATE, "Hz")
         deadline = _positive_param("~tick_deadline", DEFAULT_TICK_DEADLINE, "s")
         base = self.name.rsplit("/", 1)[-1]
-        full_name = f"{prefix or 'skiros'}:{base}"
+        full_name = f"{prefix or DEFAULT_PREFIX}:{base}"
         wmi = self._connect(float(rospy.get_param("~wm_timeout", 60.0)), full_name, WmException)
         self.manager = SkillManager(prefix, full_name, verbose, wmi=wmi, node_name=self.name, tick_rate=rate,
                                     tick_deadline=deadline)

@@ -28,6 +28,8 @@ import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 import skiros2_msgs.srv as srvs
+from skiros2_common.core.utils import with_prefix
+from skiros2_common.core.vocabulary import Progress
 from skiros2_common.ros.graph import wait_for_subscription
 
 from .utils import SkillHolder
@@ -51,7 +53,7 @@ def normalise_manager_name(name):
 
 def task_ended(root):
     """True if a root SkillProgress says its task ended."""
-    return abs(root.progress_code) == 1 and root.state in (msgs.SkillProgress.SUCCESS, msgs.SkillProgress.FAILURE)
+    return abs(root.progress_code) == Progress.END and root.state in (msgs.SkillProgress.SUCCESS, msgs.SkillProgress.FAILURE)
 
 
 class SkillManagerInterface:
@@ -140,7 +142,7 @@ class SkillManagerInterface:
         skills = self.get_skill_list()
         holder = skills.get(name)
         if holder is None:
-            wanted = name if ":" in name else "skiros:" + name
+            wanted = with_prefix(name)
             matches = [h for h in skills.values() if h.type == wanted]
             holder = matches[0] if len(matches) == 1 else None
         return holder.copy() if holder is not None else None
