@@ -253,6 +253,10 @@ class _FakeWmi:
         self.elements = {e.id: e for e in elements}
 
     def get_element(self, eid):
+        from skiros2_world_model.core.world_model_abstract_interface import WmException
+
+        if eid not in self.elements:
+            raise WmException(f"no element '{eid}'")  # what the world model interfaces raise
         return self.elements[eid]
 
     def resolve_elements(self, template):

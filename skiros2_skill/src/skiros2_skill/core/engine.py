@@ -47,6 +47,7 @@ from skiros2_common.core.abstract_skill import ParamOptions, State
 from skiros2_common.core.params import ParamHandler
 from skiros2_common.core.vocabulary import STATE_PROPERTY, Progress
 from skiros2_common.core.world_element import Element
+from skiros2_world_model.core.errors import WorldModelError
 
 from .blackboard import merge, read, sync_elements
 from .grounding import GroundingError, ground
@@ -160,7 +161,7 @@ class TaskContext:
         if hit is None:
             try:
                 element = self.wmi.get_element(eid)
-            except Exception as exc:  # WmException: no such element (any more)
+            except WorldModelError as exc:  # no such element (any more)
                 log.debug(_TAG, f"get_element({eid}): {exc}")
                 element = None
             hit = self._fetched[eid] = (element, time.time())
@@ -441,7 +442,7 @@ class TaskContext:
                     continue
                 element.setProperty(STATE_PROPERTY, "Idle")
                 self._write_properties(element)
-            except Exception as exc:
+            except WorldModelError as exc:
                 log.error(_TAG, f"{node.type}:{node.label}: cannot release the lock on {eid}: {exc}")
 
 

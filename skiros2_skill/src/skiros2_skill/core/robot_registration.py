@@ -11,6 +11,7 @@ from __future__ import annotations
 import skiros2_common.tools.logger as log
 from skiros2_common.core.vocabulary import CONTAIN, HAS_SKILL, SCENE_ROOT, SKILL_MGR
 from skiros2_common.core.world_element import SELF, Element
+from skiros2_world_model.core.errors import WorldModelError
 
 __all__ = ["register_robot", "remove_element"]
 
@@ -25,7 +26,7 @@ def remove_element(wmi, eid, what):
     """
     try:
         wmi.remove_element(eid, recursive=True)
-    except Exception as exc:  # WmException: already gone (the server answered), or no server
+    except WorldModelError as exc:  # already gone (the server answered: server_message), or no server
         log.debug(_TAG, f"removing {what}: {exc}")
         return getattr(exc, "server_message", None) is not None
     return True
@@ -37,7 +38,7 @@ def _instanciate_robot(wmi, name):
     template = None
     try:
         template = wmi.get_template_element(name)
-    except Exception as exc:  # WmException: no template individual of that name
+    except WorldModelError as exc:  # no template individual of that name
         log.debug(_TAG, f"no template {name}: {exc}")
     in_scene = [{"src": SCENE_ROOT, "type": CONTAIN, "dst": SELF}]
     if template is not None:

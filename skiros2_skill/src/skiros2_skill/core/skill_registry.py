@@ -14,6 +14,7 @@ import skiros2_common.tools.logger as log
 from skiros2_common.core.utils import camelize, with_prefix
 from skiros2_common.core.vocabulary import HAS_SKILL
 from skiros2_common.core.world_element import SELF
+from skiros2_world_model.core.errors import WorldModelError
 
 from .robot_registration import remove_element
 from .skill_holder import SkillHolder, copy_params
@@ -76,7 +77,7 @@ class SkillRegistry:
                                  "built (catkin) and on the PYTHONPATH of the skill manager (source the "
                                  "workspace's setup file), and that the name in libraries_list is its Python "
                                  "package name.") from None
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - the library's own module code ran: any failure is the library's
             raise SkillLoadError(f"Cannot load the skill library '{package}': {type(exc).__name__}: {exc}") from None
         names = [c.__name__ for c in classes]
         if self._verbose:
@@ -102,7 +103,7 @@ class SkillRegistry:
             text = exc.args[0] if exc.args else str(exc)
             raise SkillLoadError(f"Cannot add the skill '{name}': {text}. Check skill_list (implementation class "
                                  "names, e.g. 'wait') and libraries_list (the packages that define them).") from None
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - the skill's own code ran (its description, onInit)
             raise SkillLoadError(f"Cannot add the skill '{name}': its initialisation raised "
                                  f"{type(exc).__name__}: {exc}") from None
         if instance is None:
@@ -113,7 +114,7 @@ class SkillRegistry:
         element.addRelation(self._robot_id, HAS_SKILL, SELF)
         try:
             self._wmi.add_element(element)
-        except Exception as exc:
+        except WorldModelError as exc:
             raise SkillLoadError(f"Cannot register the skill '{name}' in the world model: {exc}") from None
         self._skill_elements[instance.label] = element.id
         holder = SkillHolder(self._manager_name, instance.type, instance.label, copy_params(instance.params))

@@ -79,11 +79,11 @@ _FALSE = {"false", "0", "no", "off", "f", "n"}
 
 
 def _wmi():
-    try:
-        from skiros2_world_model.ros.world_model_interface import WorldModelInterface
+    from skiros2_world_model.ros.world_model_interface import WmException, WorldModelInterface
 
+    try:
         return WorldModelInterface("skill_cli", wait_timeout=2.0)
-    except Exception:  # the world model is optional here: ids are then sent as given
+    except WmException:  # the world model is optional here: ids are then sent as given
         return None
 
 
@@ -94,6 +94,7 @@ def parse_value(param, text, wmi_factory=_wmi):
         UsageError: the text is not a value of the parameter's type.
     """
     from skiros2_common.core.world_element import Element
+    from skiros2_world_model.core.world_model_abstract_interface import WmException
 
     dtype = param.dataType()
     key = param.key
@@ -105,7 +106,7 @@ def parse_value(param, text, wmi_factory=_wmi):
             if wmi is not None:
                 try:
                     return wmi.get_element(text)
-                except Exception:
+                except WmException:
                     raise UsageError(f"{key}: no element '{text}' in the world model") from None
             return Element(etype, "", text)
         if wmi is None:

@@ -76,7 +76,8 @@ class CommandServer:
                             "tick_once)")
         except CommandError as exc:
             log.error(_TAG, f"~command {action} from {author} refused: {exc}")
-        except Exception as exc:  # a bug must not take the service down
+        except Exception as exc:  # noqa: BLE001 - skill code runs here (description constructors); nor may a bug
+            # take the service down
             log.error(_TAG, f"~command {action} from {author} failed: {type(exc).__name__}: {exc}\n"
                             f"{traceback.format_exc()}")
         return srvs.SkillCommandResponse(ok=False, execution_id=-1)

@@ -276,7 +276,7 @@ class SkillManagerInterface:
         if cb is not None:
             try:
                 cb(msg)
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 - the client's callback must not stop the monitor
                 log.error(_TAG, f"monitor callback raised {type(exc).__name__}: {exc}")
 
     def forget_tasks(self):
