@@ -213,18 +213,30 @@ def test_manager_survives_an_exception_and_releases_node_ids(manager):
     assert len(SkillCore.gen_id._used) <= before + 5  # only the task ids (roots) are kept for a while
 
 
-def test_the_ticker_is_restarted_when_its_thread_dies(manager, caplog):
-    """The supervisor's last line of defence: an exception that kills the ticker thread itself (here raised into
-    it while it waits for tasks) costs a restart, with an error that says so; tasks run on."""
-    from skiros2_skill.core.task import raise_in_thread
+def test_the_ticker_is_restarted_when_its_thread_dies(manager, caplog, monkeypatch):
+    """The supervisor's last line of defence: an exception that kills the ticker thread itself (here a SystemExit
+    out of its tick loop, outside any task's tick) costs a restart, with an error that says so; tasks run on.
 
+    (The exception is raised by the loop the ticker calls, not raised into the thread asynchronously: landing at an
+    arbitrary instruction, such an exception can leave the ticker's lock held by the dead thread.)"""
     ticker = manager.ticker
+    table = manager.task_table
     dead = ticker.current
     assert not manager.tasks and dead.alive()
-    assert raise_in_thread(dead.thread.ident, SystemExit)  # lands when the waiting thread wakes up
+    real_tick_loop = table.tick_loop
+    died_in = []
+
+    def tick_loop(thread):
+        if not died_in:
+            died_in.append(thread)
+            raise SystemExit
+        real_tick_loop(thread)
+
+    monkeypatch.setattr(table, "tick_loop", tick_loop)
     tid = manager.add_task([holder(manager, "hold", Ticks=3)], start=True)
     assert manager.wait_task(tid, 10.0).name == "Success"
-    assert ticker.restarts == 1 and not dead.alive() and ticker.current is not dead and ticker.alive()
+    assert died_in == [dead] and ticker.restarts == 1 and not dead.alive()
+    assert ticker.current is not dead and ticker.alive()
     assert f"The ticker thread {dead.name} died: SystemExit" in caplog.text
     assert f"The ticker thread {dead.name} is dead: starting a new one (restart 1)" in caplog.text
     tid = manager.add_task([holder(manager, "hold", Ticks=2)], start=True)
