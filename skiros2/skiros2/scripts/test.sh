@@ -8,8 +8,9 @@ Usage: test.sh [--help] [PYTEST_ARGS...]
 
 Sets up the workspace (skiros2/skiros2/scripts/setup.sh --planners: apt packages, venv with the
 optional planner back ends, catkin build),
-runs `ruff check` and then pytest over every package (unit tests without ROS, integration tests
-that start their own roscore and nodes on free ports). Exits non-zero when anything fails.
+runs `ruff check`, `mypy` on the typed API (skiros2/skiros2/mypy.ini) and then pytest over every
+package (unit tests without ROS, integration tests that start their own roscore and nodes on free
+ports). Exits non-zero when anything fails.
 Tests run in SKIROS2_TEST_WORKERS parallel processes (default 3; one test file per process, each
 process with its own roscore). Extra arguments go to pytest, e.g. `test.sh -k world_model -x`.
 TXT
@@ -24,6 +25,9 @@ cd "$SKIROS2_SRC"
 
 echo "[skiros2 test] ruff check --target-version py310"
 ruff check --target-version py310 --quiet .
+
+echo "[skiros2 test] mypy (the typed API: skiros2/skiros2/mypy.ini)"
+mypy --config-file skiros2/skiros2/mypy.ini --cache-dir "$SKIROS2_WS/mypy_cache"
 
 echo "[skiros2 test] pytest"
 # Integration tests start their own masters; keep ROS logs out of the user's ~/.ros.

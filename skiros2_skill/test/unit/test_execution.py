@@ -129,6 +129,20 @@ def test_compound_that_adds_children_while_running(build):
     assert len(node.children) == 3
 
 
+def test_expand_on_start_is_a_public_switch_over_the_originals_attribute(build, instanciator):
+    assert instanciator.get_instance("planner").expand_on_start  # the library sets _expand_on_start = True
+    sequence = instanciator.get_instance("test_skill_sequence")
+    assert sequence.expand_on_start is False
+    node = build.skill("TestSkill", "test_skill_sequence")
+    assert build.task(node).run() is State.Success
+    first = list(node.children)
+    assert build.task(node).run() is State.Success and node.children == first  # built once per class
+    sequence.expand_on_start = True
+    assert sequence._expand_on_start is True  # the original's attribute is the same switch
+    assert build.task(node).run() is State.Success
+    assert len(node.children) == 2 and not any(c in first for c in node.children)  # rebuilt at the start
+
+
 def test_compound_node_state_follows_children(build):
     node = build.skill("TestSkill", "test_skill_sequence")
     task = build.task(node)

@@ -440,3 +440,25 @@ def test_waitState(skill):
 
 def test_expand_on_start_default(skill):
     assert skill.expand_on_start is False
+
+
+def test_the_public_accessors_the_engine_uses():
+    """state, progress and the conditions are public; the setters are those of the original's private fields."""
+    core = SkillCore()
+    core.setDescription(Pick(), "pick")
+    assert core.pre_conditions is core._pre_conditions and core.hold_conditions is core._hold_conditions
+    assert core.post_conditions is core._post_conditions and core.param_options is core._param_options
+    assert [type(c).__name__ for c in core.hold_conditions] == ["ConditionProperty"]
+    reached = []
+    waiter = threading.Thread(target=lambda: reached.append(core.waitState(State.Failure, timeout=5.0)))
+    waiter.start()
+    core.state = State.Failure  # wakes waitState, as _setState does
+    waiter.join(5.0)
+    assert reached == [True] and core.state is State.Failure
+    core.progress_msg, core.progress_code = 42, -3
+    assert (core.progress_msg, core.progress_code) == ("42", -3)
+    assert core.wmi is None
+    core.wmi = "a world model"
+    assert core.wmi == "a world model"
+    core.expand_on_start = 1
+    assert core._expand_on_start is True and core.expand_on_start is True

@@ -458,3 +458,9 @@ def test_specifyParamsDefault():
     target.specify("N", 1)
     target.setDefault()
     assert target.getParamValue("N") == 5
+
+
+def test_get_is_a_lookup_without_the_error_log(ph, errors):
+    assert ph.get("missing") is None and ph.get("missing", "fallback") == "fallback"
+    assert ph.get(next(iter(ph))) is ph[next(iter(ph))]
+    assert errors() == []

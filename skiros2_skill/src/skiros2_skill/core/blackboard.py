@@ -16,7 +16,8 @@ before each of its ticks (:func:`read`) and writes all its parameters back after
   the list; ``setValues``, ``unset`` and ``setDefault`` give a parameter a fresh list.
 
 Every function touches only the node's own parameters and looks their keys up in the blackboard: it never
-iterates the whole blackboard.
+iterates the whole blackboard. They run for every node at every tick, so they read the private fields of ParamHandler,
+Param and Element (each says so, with the measured cost of the public accessors).
 """
 
 import copy
@@ -40,6 +41,8 @@ def read(params: ParamHandler, blackboard: ParamHandler, keep_default: bool = Tr
         blackboard: the task's blackboard.
         keep_default: apply the keep_default rule (see the module doc); False overwrites every shared key.
     """
+    # hot path: per node per tick. Public accessors here (items(), dataType(), values, defaults, a sharing setter,
+    # Element.id) cost the engine's loop +14%: 95,551 -> 108,806 instructions per node per tick (bench_instructions)
     board = blackboard._params
     if not board:
         return
@@ -63,6 +66,8 @@ def read(params: ParamHandler, blackboard: ParamHandler, keep_default: bool = Tr
 
 def merge(blackboard: ParamHandler, params: ParamHandler):
     """Write the parameters of a node into the blackboard (see the module doc for the rules)."""
+    # hot path: per node per tick. Public accessors here (items(), dataType(), values, defaults, a sharing setter,
+    # Element.id) cost the engine's loop +14%: 95,551 -> 108,806 instructions per node per tick (bench_instructions)
     board = blackboard._params
     for key, theirs in params._params.items():
         mine = board.get(key)
@@ -85,6 +90,8 @@ def sync_elements(params: ParamHandler, fetch):
             ``wmi.get_element(id)`` at most once per element per task tick (:meth:`TaskContext.fetch`). An
             element changed locally after it was fetched is newer than the fetched copy and is kept.
     """
+    # hot path: per node per tick. Public accessors here (items(), dataType(), values, defaults, a sharing setter,
+    # Element.id) cost the engine's loop +14%: 95,551 -> 108,806 instructions per node per tick (bench_instructions)
     if fetch is None:
         return
     for param in params._params.values():
@@ -99,7 +106,7 @@ def sync_elements(params: ParamHandler, fetch):
                 continue
             fresh, fetched_at = fetch(e._id)
             if fresh is None:
-                log.debug("blackboard", f"{param.key}: {e._id} is no longer in the world model")
+                log.debug("blackboard", f"{param.key}: {e.id} is no longer in the world model")
                 del values[i]
                 continue
             if fresh is not e and e._last_update <= fetched_at:

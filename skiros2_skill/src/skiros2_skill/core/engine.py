@@ -106,10 +106,10 @@ def _concrete(e):
 
 def _declared(node):
     """Key -> the template a wrapper's implementation declares for its Element parameters (its default)."""
-    theirs = node._instance._params._params
+    theirs = node.instance.params
     out = {}
-    for ik, wk in node._key_pairs():
-        default = theirs[ik]._default
+    for ik, wk in node.key_pairs():
+        default = theirs.get(ik).defaults
         if default and isinstance(default[0], Element):
             out[wk] = default[0]
     return out
@@ -117,8 +117,15 @@ def _declared(node):
 
 def _is_compound(node):
     if isinstance(node, SkillWrapper):
-        return isinstance(node._instance, SkillBase)
+        return isinstance(node.instance, SkillBase)
     return True
+
+
+def _fail(node, message, code):
+    """Ends ``node`` with Failure, ``message`` and progress ``code``."""
+    node.progress_msg = message
+    node.progress_code = code
+    node.state = State.Failure
 
 
 class TaskContext:
@@ -142,6 +149,7 @@ class TaskContext:
         self._fetch = self.fetch if wmi is not None else None
         self.active = None  # the node the engine works on now, and in which phase (PHASE_*)
         self.phase = None
+        self._locks = {}  # node id -> [(key, element id)] its ParamOptions.Lock elements, while it runs
 
     def activity(self):
         """What the engine is doing now, e.g. ``execute of skiros:Wait:wait`` (None between ticks)."""
@@ -173,6 +181,8 @@ class TaskContext:
 
     def _remember_changes(self, params, since):
         """Elements a skill changed in its tick are the freshest copies for the nodes ticked after it."""
+        # hot path: per node per tick. Public accessors in the tick paths of this module cost the engine's loop
+        # +4% (+3,700 of 95,551 instructions per node per tick, bench_instructions)
         fetched = self._fetched
         for param in params._params.values():
             if param._data_type is Element:
@@ -183,7 +193,7 @@ class TaskContext:
     # --- behaviours -----------------------------------------------------------------------------
     def behaviour_of(self, node):
         """The py_trees behaviour of ``node`` in this task (created on first use)."""
-        b = node._behaviour
+        b = node.behaviour
         if b is None or b.ctx is not self:
             b = SkillBehaviour(node, self)
         return b
@@ -206,16 +216,15 @@ class TaskContext:
             message = (f"Error in {phase} of {node.type}:{node.label}: {type(exc).__name__}: {exc}\n"
                        f"{traceback.format_exc()}Blackboard:\n{self._dump()}")
             log.error(_TAG, message)
-        inst = getattr(node, "_instance", None)
+        inst = getattr(node, "instance", None)
         if inst is not None:
             try:
                 inst.onEnd()
             except BaseException as end_exc:  # noqa: BLE001 - any failure of a skill is the skill's
                 log.error(_TAG, f"{node.type}:{node.label}: onEnd after the error raised {end_exc!r}")
-            inst._setState(State.Failure)
+            inst.state = State.Failure
         self._unlock(node)
-        node._setProgress(message, code)
-        node._setState(State.Failure)
+        _fail(node, message, code)
         self.record_failure(node, message)
         return State.Failure
 
@@ -225,8 +234,8 @@ class TaskContext:
         self.active = node
         self.phase = PHASE_START
         try:
-            if node._wmi is None:
-                node._wmi = self.wmi
+            if node.wmi is None:
+                node.wmi = self.wmi
             if isinstance(node, SkillWrapper):
                 return self._start_wrapper(node)
             return self._start_generic(node)
@@ -239,16 +248,17 @@ class TaskContext:
     def _start_generic(self, node):
         node.reset()
         bb = self.blackboard
-        read(node._params, bb)
-        sync_elements(node._params, self._fetch)
-        if node._pre_conditions and node.checkPreCond():
-            node._setState(State.Failure)
-            self.record_failure(node, node._progress_msg)
+        params = node.params
+        read(params, bb)
+        sync_elements(params, self._fetch)
+        if node.pre_conditions and node.checkPreCond():
+            node.state = State.Failure
+            self.record_failure(node, node.progress_msg)
             return State.Failure
         self.phase = PHASE_ON_START
         state = node.start()
         if state is _RUNNING:
-            merge(bb, node._params)
+            merge(bb, params)
         return state
 
     def _assign(self, node, ignore_list=()):
@@ -259,21 +269,22 @@ class TaskContext:
     def _start_wrapper(self, node):
         bb = self.blackboard
         wmi = self.wmi
-        inst = node._instance
-        if inst is None or inst._state is _RUNNING:
-            read(node._params, bb)
+        inst = node.instance
+        if inst is None or inst.state is _RUNNING:
+            read(node.params, bb)
             if not self._assign(node):
                 label = node.requested_label
                 raise SkillNotAvailable(f"Skill {node.type}{':' + label if label else ''} is not available.")
         tried, failures = [], []
         while True:
             node.reset()
-            read(node._params, bb)
-            sync_elements(node._params, self._fetch)
+            params = node.params  # a new implementation may bring new parameters
+            read(params, bb)
+            sync_elements(params, self._fetch)
             try:
-                ground(node._params, node._pre_conditions, wmi, f"{node.type}:{node.label}", _declared(node))
+                ground(params, node.pre_conditions, wmi, f"{node.type}:{node.label}", _declared(node))
                 ok = not node.checkPreCond()
-                message = node._progress_msg
+                message = node.progress_msg
             except GroundingError as exc:
                 ok, message = False, str(exc)
             if ok:
@@ -288,8 +299,7 @@ class TaskContext:
         if not ok:
             if len(failures) > 1:
                 message = "; ".join(f"{label}: {text}" for label, text in failures)
-            node._setProgress(message, Progress.PRECONDITION_FAILED)
-            node._setState(State.Failure)
+            _fail(node, message, Progress.PRECONDITION_FAILED)
             self.record_failure(node, message)
             return State.Failure
         node.expandInstance()
@@ -297,18 +307,22 @@ class TaskContext:
         state = node.start()
         if state is _RUNNING:
             self._lock(node)
-            merge(bb, node._params)
+            merge(bb, node.params)
         elif state is State.Failure:
-            self.record_failure(node, node._progress_msg)
+            self.record_failure(node, node.progress_msg)
         return state
 
     def refresh(self, node):
         """Blackboard values and world model state into the node's parameters."""
+        # hot path: per node per tick. Public accessors in the tick paths of this module cost the engine's loop
+        # +4% (+3,700 of 95,551 instructions per node per tick, bench_instructions)
         read(node._params, self.blackboard)
         sync_elements(node._params, self._fetch)
 
     def hold_failure(self, node):
         """The message of the failing hold conditions of ``node``, or None when they hold."""
+        # hot path: per node per tick. Public accessors in the tick paths of this module cost the engine's loop
+        # +4% (+3,700 of 95,551 instructions per node per tick, bench_instructions)
         self.active = node
         self.phase = PHASE_HOLD
         try:
@@ -322,7 +336,7 @@ class TaskContext:
 
     def abort(self, node, message):
         """A hold condition failed: preempt the node (its subtree first, by the caller); Failure, code -2."""
-        if node._state is _RUNNING:
+        if node.state is _RUNNING:
             self.active = node
             self.phase = PHASE_PREEMPT
             try:
@@ -332,9 +346,8 @@ class TaskContext:
                 if _escapes(exc) and not isinstance(exc, TaskInterrupted):
                     raise
         self._unlock(node)
-        node._setProgress(message, Progress.HOLD_CONDITION_FAILED)
-        node._setState(State.Failure)
-        merge(self.blackboard, node._params)
+        _fail(node, message, Progress.HOLD_CONDITION_FAILED)
+        merge(self.blackboard, node.params)
         self.record_failure(node, message)
         return State.Failure
 
@@ -343,6 +356,8 @@ class TaskContext:
 
         ``children_state``: the result of a compound node's children (its state when its own execute follows them).
         """
+        # hot path: per node per tick. Public accessors in the tick paths of this module cost the engine's loop
+        # +4% (+3,700 of 95,551 instructions per node per tick, bench_instructions)
         self.active = node
         try:
             if refresh:
@@ -357,22 +372,21 @@ class TaskContext:
             state = node.tick()
             if self._fetched:
                 self._remember_changes(node._params, since)
-            if state is not _RUNNING:
+            if state is not _RUNNING:  # the node ends (not per tick: public accessors)
                 self._unlock(node)
                 if state is not State.Success and state is not State.Failure:
                     message = f"execute returned {state.name}; expected Running, Success or Failure"
                     log.error(_TAG, f"{node.type}:{node.label}: {message}")
-                    node._setProgress(message, Progress.TICK_EXCEPTION)
-                    node._setState(State.Failure)
+                    _fail(node, message, Progress.TICK_EXCEPTION)
                     self.record_failure(node, message)
                     state = State.Failure
                 elif state is State.Success:
-                    if node._post_conditions and node.checkPostCond():
-                        node._setState(State.Failure)
-                        self.record_failure(node, node._progress_msg)
+                    if node.post_conditions and node.checkPostCond():
+                        node.state = State.Failure
+                        self.record_failure(node, node.progress_msg)
                         state = State.Failure
-                elif node._progress_code < 0 and node._progress_msg and children_state is not State.Failure:
-                    self.record_failure(node, node._progress_msg)
+                elif node.progress_code < 0 and node.progress_msg and children_state is not State.Failure:
+                    self.record_failure(node, node.progress_msg)
             merge(self.blackboard, node._params)
             return state
         except TaskInterrupted:
@@ -388,13 +402,14 @@ class TaskContext:
         self.active = node
         self.phase = PHASE_PREEMPT
         try:
-            read(node._params, self.blackboard)
-            sync_elements(node._params, self._fetch)
+            params = node.params
+            read(params, self.blackboard)
+            sync_elements(params, self._fetch)
             node.preempt()
-            if node._state is _RUNNING:  # a node without instance or a misbehaving onPreempt
-                node._setState(State.Failure)
+            if node.state is _RUNNING:  # a node without instance or a misbehaving onPreempt
+                node.state = State.Failure
             self._unlock(node)
-            merge(self.blackboard, node._params)
+            merge(self.blackboard, params)
         except BaseException as exc:  # noqa: BLE001 - any failure of a skill is the skill's
             self._fail_with_exception(node, exc, Progress.PREEMPT_EXCEPTION, "preempt")
             if _escapes(exc) and not isinstance(exc, TaskInterrupted):
@@ -409,33 +424,37 @@ class TaskContext:
         self.forget(element.id)
 
     def _lock(self, node):
-        options = node._param_options
+        options = node.param_options
         if not options or self.wmi is None:
             return
         locked = []
+        params = node.params
         for key, opts in options.items():
             if ParamOptions.Lock not in opts:
                 continue
-            param = node._params._params.get(key)
-            if param is None or not param._values or not _concrete(param._values[0]):
+            param = params.get(key)
+            if param is None or not param.values or not _concrete(param.values[0]):
                 continue
-            element = param._values[0]
+            element = param.values[0]
             element.setProperty(STATE_PROPERTY, "Busy")
             self._write_properties(element)
             locked.append((key, element.id))
-        node._locked = locked
+        if locked:
+            self._locks[node.id] = locked
+        else:
+            self._locks.pop(node.id, None)
 
     def _unlock(self, node):
-        locked = getattr(node, "_locked", None)
+        locked = self._locks.pop(node.id, None) if self._locks else None
         if not locked:
             return
-        node._locked = None
+        params = node.params
         for key, eid in locked:
             try:
-                param = node._params._params.get(key)
+                param = params.get(key)
                 element = None
                 if param is not None:
-                    element = next((e for e in param._values if isinstance(e, Element) and e.id == eid), None)
+                    element = next((e for e in param.values if isinstance(e, Element) and e.id == eid), None)
                 if element is None:
                     element = self.wmi.get_element(eid)
                 if element is None:
@@ -462,13 +481,15 @@ class SkillBehaviour(_behaviour.Behaviour):
         self._container = None
         self._built_key = None
         self._compound = False
-        node._behaviour = self
+        node.behaviour = self
 
     def update(self):
         return self.status
 
     # --- processor subtree ----------------------------------------------------------------------
     def _subtree(self):
+        # hot path: per node per tick. Public accessors in the tick paths of this module cost the engine's loop
+        # +4% (+3,700 of 95,551 instructions per node per tick, bench_instructions)
         node = self.node
         processor = node._children_processor
         children = node._children
@@ -478,7 +499,7 @@ class SkillBehaviour(_behaviour.Behaviour):
         ctx = self.ctx
         old_top, old_container = self._top, self._container
         if (old_top is not None and self._built_key[0] is processor
-                and old_container.children == [c._behaviour for c in children[:len(old_container.children)]]):
+                and old_container.children == [c.behaviour for c in children[:len(old_container.children)]]):
             for child in children[len(old_container.children):]:  # appended while running: extend in place
                 old_container.add_child(ctx.behaviour_of(child))
             self._built_key = key
@@ -507,6 +528,8 @@ class SkillBehaviour(_behaviour.Behaviour):
 
     # --- life cycle -----------------------------------------------------------------------------
     def tick(self):
+        # hot path: per node per tick. Public accessors in the tick paths of this module cost the engine's loop
+        # +4% (+3,700 of 95,551 instructions per node per tick, bench_instructions)
         node = self.node
         ctx = self.ctx
         if self.parent is None:  # the top of the tree: a new tick of the task
@@ -542,11 +565,11 @@ class SkillBehaviour(_behaviour.Behaviour):
                 yield self
                 return
             children_state = _FROM_STATUS[status]
-            node._setState(children_state)
+            node.state = children_state
             state = ctx.tick(node, refresh=True, hold=False, children_state=children_state)
         else:
             if self._compound:
-                node._setState(State.Success)  # no children: an empty sequence succeeds
+                node.state = State.Success  # no children: an empty sequence succeeds
             state = ctx.tick(node, refresh=not started, hold=True)
         self.status = _TO_STATUS.get(state, Status.FAILURE)
         yield self
@@ -558,7 +581,7 @@ class SkillBehaviour(_behaviour.Behaviour):
             top = self._top
             if top is not None and top.status is not Status.INVALID:
                 top.stop(Status.INVALID)  # children first
-            if self.node._state is _RUNNING:
+            if self.node.state is _RUNNING:
                 self.ctx.preempt(self.node)
         self.status = new_status
 

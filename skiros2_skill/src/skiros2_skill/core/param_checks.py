@@ -40,7 +40,7 @@ def non_finite(value, where="", depth=0):
             if found:
                 return found
     elif isinstance(value, Element):
-        for prop in value._properties.values():
+        for prop in value.properties:
             found = non_finite(list(prop.values), f"{where}{' ' if where else ''}{prop.key}", depth + 1)
             if found:
                 return found

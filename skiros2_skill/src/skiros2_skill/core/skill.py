@@ -24,11 +24,16 @@ How trees are executed (start phase, tick phase, preemption, the blackboard) is 
 the data model only.
 """
 
+from __future__ import annotations
+
 import copy
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import skiros2_common.core.conditions as cond
 import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import ParamOptions, SkillCore, SkillDescription, State  # noqa: F401
+from skiros2_common.core.conditions import ConditionBase
 from skiros2_common.core.params import Param, ParamHandler, ParamTypes  # noqa: F401
 from skiros2_common.core.primitive import PrimitiveBase  # noqa: F401
 from skiros2_common.core.utils import with_prefix
@@ -41,7 +46,7 @@ from .processors import NoProcessor, Processor, Sequential
 _FINISHED = (State.Success, State.Failure)
 
 
-def normalise_skill_type(stype):
+def normalise_skill_type(stype: str) -> str:
     """The skill type as registered: ``"skiros:X"`` stays, ``":X"`` and ``"X"`` become ``"skiros:X"``.
 
     Other prefixes (``"xyz:X"``) are kept as they are.
@@ -59,36 +64,52 @@ class SkillInterface(SkillCore):
         children_processor: the processor (default Sequential, i.e. SerialStar).
     """
 
-    def __init__(self, children_processor=None):
+    _children: list[SkillInterface]
+    _parent: SkillInterface | None
+    _children_processor: Processor
+    _remaps: dict[str, str]
+    _remaps_version: int
+    _behaviour: Any
+
+    def __init__(self, children_processor: Processor | None = None) -> None:
         super().__init__()
         self._children = []
         self._parent = None
         self._children_processor = children_processor if children_processor is not None else Sequential()
         self._remaps = {}
         self._remaps_version = 0
-        self._behaviour = None  # the py_trees behaviour of this node, set by the engine
+        self._behaviour = None
+
+    @property
+    def behaviour(self) -> Any:
+        """The py_trees behaviour of this node in its task (set by the engine), or None."""
+        return self._behaviour
+
+    @behaviour.setter
+    def behaviour(self, behaviour: Any) -> None:
+        self._behaviour = behaviour
 
     # --- tree -----------------------------------------------------------------------------------
     @property
-    def parent(self):
+    def parent(self) -> SkillInterface | None:
         """The parent node, or None for a root."""
         return self._parent
 
-    def setParent(self, parent):
+    def setParent(self, parent: SkillInterface | None) -> None:
         self._parent = parent
 
-    def getParent(self):
+    def getParent(self) -> SkillInterface | None:
         return self._parent
 
     @property
-    def children(self):
+    def children(self) -> list[SkillInterface]:
         """The child nodes (the list itself)."""
         return self._children
 
-    def hasChildren(self):
+    def hasChildren(self) -> bool:
         return bool(self._children)
 
-    def addChild(self, child, latch=False):
+    def addChild(self, child: SkillInterface | list | tuple, latch: bool = False) -> SkillInterface:
         """Adds a child node (or a list of them); the node's remaps apply to it. Returns self."""
         if isinstance(child, (list, tuple)):
             for c in child:
@@ -97,40 +118,40 @@ class SkillInterface(SkillCore):
         if not isinstance(child, SkillInterface):
             raise TypeError(f"{self.printInfo()}: a child must be a skill node (SkillWrapper, Skill, ...), "
                             f"got {child!r}")
-        child._parent = self
+        child.setParent(self)
         for initial_key, target_key in self._remaps.items():
             child.remap(initial_key, target_key)
         self._children.append(child)
         return self
 
-    def __call__(self, *children):
+    def __call__(self, *children: SkillInterface) -> SkillInterface:
         """``node(a, b, c)`` adds the children in order and returns the node."""
         for c in children:
             self.addChild(c)
         return self
 
-    def last(self):
+    def last(self) -> SkillInterface:
         """The last child."""
         return self._children[-1]
 
-    def popChild(self):
+    def popChild(self) -> SkillInterface:
         """Removes and returns the last child."""
         child = self._children.pop()
-        child._parent = None
+        child.setParent(None)
         return child
 
-    def clearChildren(self):
+    def clearChildren(self) -> None:
         """Removes every child."""
         for c in self._children:
-            c._parent = None
+            c.setParent(None)
         self._children = []
 
     # --- processor ------------------------------------------------------------------------------
     @property
-    def processor(self):
+    def processor(self) -> Processor:
         return self._children_processor
 
-    def setProcessor(self, processor):
+    def setProcessor(self, processor: Processor) -> None:
         """Sets how the children run (Serial, SerialStar, ParallelFf, NoFail(...), ...)."""
         if not isinstance(processor, Processor):
             raise TypeError(f"{self.printInfo()}: setProcessor needs a processor (SerialStar(), ...), got {processor!r}")
@@ -138,19 +159,19 @@ class SkillInterface(SkillCore):
 
     # --- parameters and conditions --------------------------------------------------------------
     @property
-    def remaps(self):
+    def remaps(self) -> dict[str, str]:
         """The remaps of this node: original key -> blackboard key (chains collapsed)."""
         return dict(self._remaps)
 
-    def remap(self, initial_key, target_key):
+    def remap(self, initial_key: str, target_key: str) -> None:
         """Renames the parameter ``initial_key`` to ``target_key`` on this node and its whole subtree.
 
         The node reads and writes the blackboard under ``target_key``; conditions follow. The remap is recorded
         and applied to children added later. Chains collapse (a->b then b->c makes a->c). Remapping onto a key
         the node already has is refused with an error log.
         """
-        for c in self._children:
-            c.remap(initial_key, target_key)
+        for child in self._children:
+            child.remap(initial_key, target_key)
         if initial_key == target_key:
             return
         if initial_key in self._params and target_key in self._params:
@@ -169,33 +190,33 @@ class SkillInterface(SkillCore):
         self._remaps.setdefault(initial_key, target_key)
         self._remaps_version += 1
 
-    def _remap_condition(self, condition):
+    def _remap_condition(self, condition: ConditionBase) -> ConditionBase:
         for initial_key, target_key in self._remaps.items():
             condition.remap(initial_key, target_key)
         return condition
 
-    def addPreCondition(self, condition, modify_description=False):
+    def addPreCondition(self, condition: ConditionBase, modify_description: bool = False) -> None:
         """Adds a pre condition to this node (and, with modify_description, to its description)."""
         self._pre_conditions.append(condition)
         if modify_description and self._description is not None:
             self._description.addPreCondition(condition)
 
-    def addHoldCondition(self, condition, modify_description=False):
+    def addHoldCondition(self, condition: ConditionBase, modify_description: bool = False) -> None:
         self._hold_conditions.append(condition)
         if modify_description and self._description is not None:
             self._description.addHoldCondition(condition)
 
-    def addPostCondition(self, condition, modify_description=False):
+    def addPostCondition(self, condition: ConditionBase, modify_description: bool = False) -> None:
         self._post_conditions.append(condition)
         if modify_description and self._description is not None:
             self._description.addPostCondition(condition)
 
     # --- execution (called by the engine) -------------------------------------------------------
-    def execute(self):
+    def execute(self) -> State | None:  # type: ignore[override]
         """The node's own work after its children finished; None: the children's result is the node's."""
         return None
 
-    def tick(self):
+    def tick(self) -> State:
         """The node's own tick, after its children finished. The engine has set the state to their result."""
         self._tick_keeper.tic()
         state = self.execute()
@@ -211,14 +232,14 @@ class SkillInterface(SkillCore):
         self._tick_keeper.toc()
         return self._state
 
-    def printInfo(self, verbose=False):
+    def printInfo(self, verbose: bool = False) -> str:
         return f"{self._type}:{self.label}" + (("\n" + self._params.printState()) if verbose else "")
 
 
 class Skill(SkillInterface):
     """A generic node that only runs its children with a processor (type ``:Skill``, label = the symbol)."""
 
-    def __init__(self, name, processor=None, wmi=None):
+    def __init__(self, name: str, processor: Processor | None = None, wmi: Any = None) -> None:
         super().__init__(processor)
         self._type = ":Skill"
         self._label = name
@@ -229,14 +250,14 @@ class Skill(SkillInterface):
 class Root(SkillInterface):
     """The root of a task (type ``:Root``, processor Sequential). Its end progress is ("End", 1) or ("End", -1)."""
 
-    def __init__(self, name="root", wmi=None):
+    def __init__(self, name: str = "root", wmi: Any = None) -> None:
         super().__init__(Sequential())
         self._type = ":Root"
         self._label = name
         self._wmi = wmi
         self._setState(State.Idle)
 
-    def execute(self):
+    def execute(self) -> State:
         if self._state == State.Success:
             self._setProgress("End", Progress.END)
         elif self._state == State.Failure:
@@ -244,7 +265,7 @@ class Root(SkillInterface):
         return self._state
 
 
-def _is_generated_post(condition):
+def _is_generated_post(condition: ConditionBase) -> bool:
     """The ``Has<key>`` post conditions generateDefConditions adds to implementations (export only)."""
     return isinstance(condition, cond.ConditionGenerate) and condition.label == "Has" + condition.subject_key
 
@@ -263,7 +284,13 @@ class SkillWrapper(SkillInterface):
         instanciator: the SkillInstanciator that provides the description and, at start, an instance.
     """
 
-    def __init__(self, ptype, plabel="", instanciator=None):
+    _instance: Any  # a PrimitiveBase or SkillBase, None until one is assigned
+    _impl_added: list[tuple[Any, Any]]
+    _expanded_by: type | None
+    _pairs: list[tuple[str, str]] | None
+    _pairs_key: tuple[int, int, int] | None
+
+    def __init__(self, ptype: str, plabel: str = "", instanciator: Any = None) -> None:
         super().__init__(NoProcessor())
         self._type = ptype
         self._label = plabel
@@ -279,43 +306,43 @@ class SkillWrapper(SkillInterface):
 
     # --- identity -------------------------------------------------------------------------------
     @property
-    def label(self):
+    def label(self) -> str:
         """The implementation label: the assigned instance's, else the requested one ("" = any)."""
         return self._instance.label if self._instance is not None else self._label
 
     @label.setter
-    def label(self, label):
+    def label(self, label: str) -> None:
         self._label = label
 
     @property
-    def requested_label(self):
+    def requested_label(self) -> str:
         """The implementation asked for at construction ("" = any implementation)."""
         return self._label
 
     @property
-    def instanciator(self):
+    def instanciator(self) -> Any:
         return self._instanciator
 
-    def setDescription(self, description, label=""):
+    def setDescription(self, description: SkillDescription, label: str = "") -> None:  # type: ignore[override]
         SkillCore.setDescription(self, description, label or self._label)
         self._impl_added = []
         self._pairs = None
 
     # --- instance -------------------------------------------------------------------------------
     @property
-    def instance(self):
+    def instance(self) -> SkillCore | None:
         return self._instance
 
-    def hasInstance(self):
+    def hasInstance(self) -> bool:
         return self._instance is not None
 
-    def getInstance(self):
+    def getInstance(self) -> SkillCore | None:
         return self._instance
 
-    def hasIdleInstance(self):
+    def hasIdleInstance(self) -> bool:
         return self._instance is not None and self._instance.state != State.Running
 
-    def setInstance(self, instance):
+    def setInstance(self, instance: SkillCore) -> None:
         """Makes ``instance`` the implementation this node runs.
 
         When the implementation class changes, the conditions and parameters the previous implementation added
@@ -332,9 +359,9 @@ class SkillWrapper(SkillInterface):
         self._remove_implementation_additions()
         self._add_implementation_additions(instance)
         if isinstance(instance, SkillBase):
-            self._children_processor = instance._children_processor
+            self._children_processor = instance.processor
 
-    def _remove_implementation_additions(self):
+    def _remove_implementation_additions(self) -> None:
         for container, item in self._impl_added:
             if container is self._params:
                 container.removeParam(item)
@@ -342,8 +369,8 @@ class SkillWrapper(SkillInterface):
                 container.remove(item)
         self._impl_added = []
 
-    def _add_implementation_additions(self, instance):
-        added = []
+    def _add_implementation_additions(self, instance: SkillCore) -> None:
+        added: list[tuple[Any, Any]] = []
         lists = (self._pre_conditions, self._hold_conditions, self._post_conditions)
         keys_before = set(self._params.keys())
         counts_before = [len(lst) for lst in lists]
@@ -360,8 +387,8 @@ class SkillWrapper(SkillInterface):
                 added.append((lst, c))
         description = instance.description
         if description is not None:
-            theirs = (instance._pre_conditions, instance._hold_conditions, instance._post_conditions)
-            described = (description._pre_conditions, description._hold_conditions, description._post_conditions)
+            theirs = (instance.pre_conditions, instance.hold_conditions, instance.post_conditions)
+            described = (description.pre_conditions, description.hold_conditions, description.post_conditions)
             for mine, own, base in zip(lists, theirs, described, strict=True):
                 for c in own[len(base):]:
                     if mine is self._post_conditions and _is_generated_post(c):
@@ -373,7 +400,11 @@ class SkillWrapper(SkillInterface):
         self._impl_added = added
 
     # --- parameter exchange with the instance ---------------------------------------------------
-    def _key_pairs(self):
+    def key_pairs(self) -> list[tuple[str, str]]:
+        """``[(instance key, node key)]`` of the parameters the node and its instance share (the node's keys are
+        remapped), recomputed when the remaps or either parameter set change."""
+        # hot path: per node per tick. Public accessors here cost the engine's loop +14%: 95,551 -> 108,656
+        # instructions per node per tick (bench_instructions)
         key = (self._remaps_version, len(self._params._params), len(self._instance._params._params))
         if self._pairs_key != key or self._pairs is None:
             mine = self._params._params
@@ -382,23 +413,27 @@ class SkillWrapper(SkillInterface):
             self._pairs_key = key
         return self._pairs
 
-    def _push(self):
+    def _push(self) -> None:
         """Wrapper values -> instance (value lists are shared, as in the original)."""
+        # hot path: per node per tick. Public accessors here cost the engine's loop +14%: 95,551 -> 108,656
+        # instructions per node per tick (bench_instructions)
         theirs = self._instance._params._params
         mine = self._params._params
-        for ik, wk in self._key_pairs():
+        for ik, wk in self.key_pairs():
             dst, src = theirs[ik], mine[wk]
             if dst._data_type is src._data_type:
                 dst._values = src._values
             else:
                 dst.setValues(list(src._values))
 
-    def _pull(self):
+    def _pull(self) -> None:
         """Instance values, state and progress -> wrapper."""
+        # hot path: per node per tick. Public accessors here cost the engine's loop +14%: 95,551 -> 108,656
+        # instructions per node per tick (bench_instructions)
         inst = self._instance
         theirs = inst._params._params
         mine = self._params._params
-        for ik, wk in self._key_pairs():
+        for ik, wk in self.key_pairs():
             dst, src = mine[wk], theirs[ik]
             if dst._data_type is src._data_type:
                 dst._values = src._values
@@ -409,17 +444,17 @@ class SkillWrapper(SkillInterface):
         self._progress_code = inst._progress_code
         self._progress_msg = inst._progress_msg
 
-    def pushParamsToInstance(self):
+    def pushParamsToInstance(self) -> None:
         """Gives the instance this node's current values (e.g. before ``expand``)."""
         self._push()
 
     # --- life cycle (called by the engine) ------------------------------------------------------
-    def reset(self):
+    def reset(self) -> None:
         if self._instance is not None:
             self._instance.reset()
         SkillCore.reset(self)
 
-    def start(self, params=None):
+    def start(self, params: ParamHandler | Mapping[str, Param] | None = None) -> State:
         if params is not None:
             self.specifyParams(params, False)
         self._time_keeper.reset()
@@ -429,7 +464,9 @@ class SkillWrapper(SkillInterface):
         self._pull()
         return self._state
 
-    def tick(self):
+    def tick(self) -> State:
+        # hot path: per node per tick. Public accessors here cost the engine's loop +14%: 95,551 -> 108,656
+        # instructions per node per tick (bench_instructions)
         self._tick_keeper.tic()
         self._push()
         inst = self._instance
@@ -440,7 +477,7 @@ class SkillWrapper(SkillInterface):
         self._tick_keeper.toc()
         return self._state
 
-    def preempt(self):
+    def preempt(self) -> State:
         if self._instance is None or self._state != State.Running:
             return self._state
         self._push()
@@ -448,7 +485,7 @@ class SkillWrapper(SkillInterface):
         self._pull()
         return self._state
 
-    def expandInstance(self):
+    def expandInstance(self) -> bool:
         """Builds the subtree of a compound implementation on this node (``instance.expand(self)``).
 
         Done when the node has no subtree from this implementation class yet, or always with ``expand_on_start``;
@@ -464,7 +501,7 @@ class SkillWrapper(SkillInterface):
             return False
         if self._expanded_by is not None or inst.expand_on_start:
             self.clearChildren()
-            self._children_processor = inst._children_processor
+            self._children_processor = inst.processor
         self._push()
         inst.expand(self)
         self._expanded_by = cls
@@ -477,13 +514,14 @@ class SkillBase(SkillInterface):
     ``expand`` builds the subtree on the node it gets (not on self): ``skill.setProcessor(...)`` and
     ``skill(self.skill(...), ...)``. ``self.params`` holds the node's current values when expand runs. A compound
     may override ``onStart``, ``execute`` (None follows the children), ``onPreempt`` and ``onEnd``; with
-    ``self._expand_on_start = True`` the subtree is rebuilt at every start.
+    ``self.expand_on_start = True`` (in ``createDescription``; the original's ``self._expand_on_start = True`` is the
+    same switch) the subtree is rebuilt at every start.
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__(Sequential())
 
-    def init(self, wmi, instanciator=None):
+    def init(self, wmi: Any, instanciator: Any = None) -> bool:
         """Builds the description (called once by the instanciator). Returns True."""
         self._wmi = wmi
         self._instanciator = instanciator
@@ -495,14 +533,16 @@ class SkillBase(SkillInterface):
         return True
 
     @property
-    def instanciator(self):
+    def instanciator(self) -> Any:
         return self._instanciator
 
-    def expand(self, skill):
+    def expand(self, skill: SkillInterface) -> None:
         """Override: build the subtree on the node ``skill``."""
         raise NotImplementedError(f"{self.__class__.__name__} is a SkillBase and must implement expand(skill)")
 
-    def skill(self, stype, slabel="", remap=None, specify=None, preconditions=None):
+    def skill(self, stype: str | Processor, slabel: str = "", remap: Mapping[str, str] | None = None,
+              specify: Mapping[str, Any] | None = None,
+              preconditions: Iterable[ConditionBase] | None = None) -> SkillInterface:
         """A child node for ``expand``.
 
         Args:
@@ -516,6 +556,7 @@ class SkillBase(SkillInterface):
         Raises:
             KeyError: no description of that type is loaded.
         """
+        node: SkillInterface
         if isinstance(stype, Processor):
             node = self.getNode(stype)
         elif isinstance(stype, str):
@@ -530,10 +571,10 @@ class SkillBase(SkillInterface):
             node.addPreCondition(c)
         return node
 
-    def getSkill(self, stype, slabel=""):
+    def getSkill(self, stype: str | Processor, slabel: str = "") -> SkillInterface:
         """Same as ``skill(stype, slabel)``."""
         return self.skill(stype, slabel)
 
-    def getNode(self, processor):
+    def getNode(self, processor: Processor) -> Skill:
         """A generic node running its children with ``processor`` (type ``:Skill``, label = its symbol)."""
         return Skill(processor.printType(), processor, self._wmi)

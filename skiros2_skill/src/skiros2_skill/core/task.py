@@ -87,10 +87,10 @@ class Task:
             root.addChild(node)
         self.root = root
         self.id = root.id
-        if root._label in ("", "root"):
-            root._label = f"task_{self.id}"
-        if root._wmi is None:
-            root._wmi = wmi
+        if root.label in ("", "root"):
+            root.label = f"task_{self.id}"
+        if root.wmi is None:
+            root.wmi = wmi
         self.ctx = TaskContext(wmi, instanciator, blackboard)
         self._behaviour = self.ctx.behaviour_of(root)
         self._lock = threading.RLock()
@@ -255,8 +255,9 @@ class Task:
     def _end_with_error(self, text):
         self.ctx.record_failure(self.root, text)
         self._stop_tree()
-        self.root._setState(State.Failure)
-        self.root._setProgress("End", -Progress.END)
+        root = self.root
+        root.state = State.Failure
+        root.progress_msg, root.progress_code = "End", -Progress.END
         self._state = State.Failure
 
     def end_with_error(self, text):
@@ -282,16 +283,16 @@ class Task:
             if isinstance(exc, KeyboardInterrupt) and threading.current_thread() is threading.main_thread():
                 raise
         for node in reversed(self.nodes()):  # every node after its descendants
-            if node._state is State.Running:
+            if node.state is State.Running:
                 self.ctx.preempt(node)
-                b = node._behaviour
+                b = node.behaviour
                 if b is not None:
                     b.status = Status.INVALID
 
     def _do_preempt(self):
         self._stop_tree()
         if self.root.state is State.Running:
-            self.root._setState(State.Failure)
+            self.root.state = State.Failure
         self._state = self.root.state if self.root.state in _FINISHED else State.Failure
         if self._state is State.Idle or self._abandoned is not None:
             self._state = State.Failure
@@ -315,7 +316,7 @@ class Task:
         while stack:
             node = stack.pop()
             out.append(node)
-            stack.extend(reversed(node._children))
+            stack.extend(reversed(node.children))
         return out
 
     def _acquire_for_reading(self):
@@ -374,13 +375,15 @@ class Task:
         if node is None or node is self.root:
             return
         for d in out:
-            if d["id"] == node._id:
+            if d["id"] == node.id:
                 d["progress_message"] = text
                 if state is not None:
                     d.update(state=state, progress_code=code)
                 break
 
     def _snapshot(self, with_params, root_only=False):
+        # hot path: per task tick with a ~monitor subscriber. Public accessors here (progress_period, progress_time,
+        # ...) cost +67%: 12,349 -> 20,662 instructions per node (callgrind, 20 tasks of 32 nodes)
         out = []
         append = out.append
         now = time.monotonic()
@@ -422,13 +425,14 @@ class Task:
             stack = [(self.root, 0)]
             while stack:
                 node, depth = stack.pop()
-                processor = node._children_processor.printType()
+                processor = node.processor.printType()
                 line = (f"{'    ' * depth}{node.type}:{node.label}{' [' + processor + ']' if processor else ''} "
-                        f"{node._state.name} ({node._progress_code}) {node._progress_msg}").rstrip()
+                        f"{node.state.name} ({node.progress_code}) {node.progress_msg}").rstrip()
                 lines.append(line)
-                if verbose and node._params:
-                    lines += [f"{'    ' * depth}  | {p.printState()}" for p in list(node._params.values())]
-                stack.extend((c, depth + 1) for c in reversed(node._children))
+                params = node.params
+                if verbose and params:
+                    lines += [f"{'    ' * depth}  | {p.printState()}" for p in list(params.values())]
+                stack.extend((c, depth + 1) for c in reversed(node.children))
             return "\n".join(lines)
         finally:
             if locked:
@@ -439,10 +443,10 @@ class Task:
         locked = self._acquire_for_reading()
         try:
             for node in self.nodes():
-                b = node._behaviour
+                b = node.behaviour
                 if b is not None:
                     b.name = f"{node.type}:{node.label}"
-                    b.feedback_message = f"({node._progress_code}) {node._progress_msg}".rstrip()
+                    b.feedback_message = f"({node.progress_code}) {node.progress_msg}".rstrip()
             draw = _display.unicode_tree if unicode else _display.ascii_tree
             return draw(self._behaviour, show_status=True)
         finally:

@@ -96,7 +96,7 @@ class TaskBuilder:
         own = node.params
         impl = skills.get(name)
         for key, param in holder.ph.items():
-            mine = own._params.get(key)
+            mine = own.get(key)
             if mine is None:
                 if impl is not None and key in impl.ph:
                     _refuse_non_finite(param, f"{stype}:{name}")

@@ -166,7 +166,7 @@ def build_params(holder, assignments, wmi_factory=_wmi):
             raise UsageError(f"'{item}' is not Key=value")
         key, text = item.split("=", 1)
         key = key.strip()
-        mine = holder.ph._params.get(key)
+        mine = holder.ph.get(key)
         if mine is None:
             raise UsageError(f"'{key}' is not a parameter of {holder.name} (parameters: {', '.join(holder.ph.keys())})")
         value = parse_value(mine, text, wmi_factory)

@@ -1,6 +1,9 @@
 """PrimitiveBase: the base of skills that do the work themselves, one ``execute`` per tick."""
 
+from __future__ import annotations
+
 import time
+from typing import Any
 
 import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import SkillCore, State
@@ -15,7 +18,7 @@ class PrimitiveBase(SkillCore):
     with an id are updated, new (abstract) ones are added and replaced by the added element.
     """
 
-    def init(self, wmi, _=None):
+    def init(self, wmi: Any, _: Any = None) -> bool:
         """Builds the description and calls ``onInit``; returns False when ``onInit`` refuses."""
         self._wmi = wmi
         self.createDescription()
@@ -26,11 +29,11 @@ class PrimitiveBase(SkillCore):
         self._setState(State.Idle)
         return ok is not False
 
-    def onInit(self):
+    def onInit(self) -> bool | None:
         """Override: one-time set-up when the skill manager loads the primitive; False refuses loading."""
         return True
 
-    def tick(self):
+    def tick(self) -> State:
         """Runs one ``execute`` and returns the new state.
 
         Raises:
@@ -52,7 +55,7 @@ class PrimitiveBase(SkillCore):
         self._tick_keeper.toc()
         return self._state
 
-    def _sync_changed_elements(self, since):
+    def _sync_changed_elements(self, since: float) -> None:
         if self._wmi is None:
             return
         for param in self._params._params.values():  # getElementParams() without building a dict: every tick

@@ -1,7 +1,10 @@
 """A key with a typed list of values: the building block of parameters and element properties."""
 
+from __future__ import annotations
+
 import ast
 import time
+from typing import Any
 
 import skiros2_common.tools.logger as log
 
@@ -10,7 +13,7 @@ _FALSE_STRINGS = ("false", "0", "no", "off", "")
 _PRINT_LIMIT = 500
 
 
-def parse_bool(text):
+def parse_bool(text: str) -> bool:
     """Reads a bool from its usual spellings ("true"/"false", "1"/"0", "yes"/"no", "on"/"off").
 
     Raises:
@@ -43,7 +46,10 @@ class Property:
     libraries rely on that. Ints are accepted (and converted) where floats are expected.
     """
 
-    def __init__(self, key, value):
+    _data_type: type
+    _values: list[Any]
+
+    def __init__(self, key: str, value: Any) -> None:
         self._key = key
         self.last_update = time.time()
         if isinstance(value, type):
@@ -62,73 +68,73 @@ class Property:
             self._values = [value]
 
     # --- type checks ---------------------------------------------------------------------------
-    def _accepts(self, value):
+    def _accepts(self, value: Any) -> bool:
         if isinstance(value, self._data_type):
             return True
         return self._data_type is float and isinstance(value, int) and not isinstance(value, bool)
 
-    def _coerce(self, value):
+    def _coerce(self, value: Any) -> Any:
         if self._data_type is float and not isinstance(value, float):
             return float(value)
         return value
 
-    def _mismatch(self, where, value):
+    def _mismatch(self, where: str, value: Any) -> None:
         log.error(where, f"{self._key}: input {repr(value)[:200]} ({type(value).__name__}) is not of type {self._data_type.__name__}. Ignored.")
 
-    def _touch(self):
+    def _touch(self) -> None:
         self.last_update = time.time()
 
-    def dataType(self):
+    def dataType(self) -> type:
         """The type of the values."""
         return self._data_type
 
-    def dataTypeIs(self, value):
+    def dataTypeIs(self, value: Any) -> bool:
         """For a type: True if it is this property's type (exactly, as the original). For an instance: True if
         the property accepts it (an instance of the type; an int where floats are expected)."""
         if isinstance(value, type):
             return value is self._data_type
         return self._accepts(value)
 
-    def makeInstance(self):
+    def makeInstance(self) -> Any:
         """A new default instance of the property's type (e.g. ``0.0`` for float)."""
         return self._data_type()
 
     # --- access ---------------------------------------------------------------------------------
     @property
-    def key(self):
+    def key(self) -> str:
         return self._key
 
     @key.setter
-    def key(self, key):
+    def key(self, key: str) -> None:
         self._key = key
 
     @property
-    def value(self):
+    def value(self) -> Any:
         """The first value, or None when there is none."""
         return self._values[0] if self._values else None
 
     @value.setter
-    def value(self, value):
+    def value(self, value: Any) -> None:
         self.setValue(value)
 
     @property
-    def values(self):
+    def values(self) -> list[Any]:
         """The list of values itself (in-place changes are seen by every holder)."""
         return self._values
 
     @values.setter
-    def values(self, values):
+    def values(self, values: Any) -> None:
         self.setValues(values)
 
-    def isSpecified(self):
+    def isSpecified(self) -> bool:
         """True if the property holds at least one value."""
         return len(self._values) > 0
 
-    def isList(self):
+    def isList(self) -> bool:
         """True if the property holds more than one value."""
         return len(self._values) > 1
 
-    def getValue(self, index=0):
+    def getValue(self, index: int = 0) -> Any:
         """The value at ``index``; None when the property has no value.
 
         Raises:
@@ -138,10 +144,10 @@ class Property:
             return None
         return self._values[index]
 
-    def getValues(self):
+    def getValues(self) -> list[Any]:
         return self._values
 
-    def find(self, value):
+    def find(self, value: Any) -> int:
         """Index of the first value equal to ``value``, or -1."""
         for i, v in enumerate(self._values):
             if v is value or v == value:
@@ -149,7 +155,7 @@ class Property:
         return -1
 
     # --- modification ---------------------------------------------------------------------------
-    def setValue(self, value, index=0):
+    def setValue(self, value: Any, index: int = 0) -> None:
         """Sets the value at ``index`` (an index past the end appends). Logs and ignores a type mismatch."""
         if not self._accepts(value):
             self._mismatch("setValue", value)
@@ -161,7 +167,7 @@ class Property:
             self._values.append(value)
         self._touch()
 
-    def setValues(self, values):
+    def setValues(self, values: Any) -> bool:
         """Replaces all values with a fresh list; ``None`` clears. Logs and ignores a type mismatch.
 
         Returns:
@@ -183,7 +189,7 @@ class Property:
         self._touch()
         return True
 
-    def addValue(self, value):
+    def addValue(self, value: Any) -> None:
         """Appends a value. Logs and ignores a type mismatch."""
         if not self._accepts(value):
             self._mismatch("addValue", value)
@@ -191,7 +197,7 @@ class Property:
         self._values.append(self._coerce(value))
         self._touch()
 
-    def removeValue(self, value):
+    def removeValue(self, value: Any) -> bool:
         """Removes the first value equal to ``value``; returns True if one was removed."""
         index = self.find(value)
         if index < 0:
@@ -200,19 +206,19 @@ class Property:
         self._touch()
         return True
 
-    def unset(self):
+    def unset(self) -> None:
         """Removes every value (the type stays)."""
         self._values = []
         self._touch()
 
-    def _value_from_str(self, text):
+    def _value_from_str(self, text: str) -> Any:
         if self._data_type is bool:
             return parse_bool(text)
         if self._data_type in (dict, list, tuple):
             return self._data_type(ast.literal_eval(text))
         return self._data_type(text)
 
-    def setValueFromStr(self, text, index=0):
+    def setValueFromStr(self, text: str, index: int = 0) -> None:
         """Parses ``text`` with the property's type and sets it at ``index``.
 
         Raises:
@@ -224,7 +230,7 @@ class Property:
             raise ValueError(f"{self._key}: cannot read '{text}' as {self._data_type.__name__}: {e}") from e
         self.setValue(value, index)
 
-    def setValuesFromStr(self, text):
+    def setValuesFromStr(self, text: str) -> None:
         """Parses a ``;``-separated list of values and sets them all (nothing changes when one does not parse).
 
         As the original, every item counts: ``""`` is one empty item (``[""]`` for a str property; an error for
@@ -241,14 +247,14 @@ class Property:
                 raise ValueError(f"{self._key}: cannot read '{item}' as {self._data_type.__name__}: {e}") from e
         self.setValues(parsed)
 
-    def getValuesStr(self):
+    def getValuesStr(self) -> str:
         """The values as a ``;``-separated string."""
         return ";".join(str(v) for v in self._values)
 
-    def printState(self):
+    def printState(self) -> str:
         """``"key:[v1, v2]"``; a value list of 500 characters or more is cut to its first 500 and ``" ...]"``."""
         values = str(self._values)
         return f"{self._key}:{values}" if len(values) < _PRINT_LIMIT else f"{self._key}:{values[:_PRINT_LIMIT]} ...]"
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return self.printState()

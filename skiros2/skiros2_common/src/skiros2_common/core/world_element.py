@@ -5,7 +5,11 @@ model server. Relations are dicts ``{'src', 'type', 'dst', 'state', 'abstract'}`
 stands for the element itself.
 """
 
+from __future__ import annotations
+
 import time
+from collections.abc import Callable, Iterable, KeysView, ValuesView
+from typing import Any
 
 import skiros2_common.tools.logger as log
 from skiros2_common.core.property import Property
@@ -21,7 +25,7 @@ SELF = "-1"
 """Stands for the element itself at one end of a relation."""
 
 
-def _new_property(key, value):
+def _new_property(key: str, value: Any) -> Property:
     """The property ``setProperty`` creates: typed from the value, or of the type given; None or an empty list
     make an empty str property."""
     if value is None or (isinstance(value, list) and not value):
@@ -29,7 +33,7 @@ def _new_property(key, value):
     return Property(key, value)
 
 
-def _convert(value, datatype):
+def _convert(value: Any, datatype: type) -> Any:
     if isinstance(value, datatype):
         return value
     if datatype is bool and isinstance(value, str):
@@ -45,7 +49,13 @@ class _ReasonerRegistry:
     ``wm/reasoners_pkgs`` parameter); ``register`` adds instances directly (servers, tests).
     """
 
-    def __init__(self):
+    packages_source: Callable[[], list[str]] | None
+    by_name: dict[str, Any]
+    by_data_code: dict[str, str]
+    by_relation: dict[str, str]
+    by_property: dict[str, str]
+
+    def __init__(self) -> None:
         self.packages_source = None
         self.loaded = False
         self.by_name = {}
@@ -53,7 +63,7 @@ class _ReasonerRegistry:
         self.by_relation = {}
         self.by_property = {}
 
-    def register(self, reasoner):
+    def register(self, reasoner: Any) -> None:
         name = reasoner.__class__.__name__
         self.by_name[name] = reasoner
         for code in reasoner.getAssociatedData():
@@ -63,7 +73,7 @@ class _ReasonerRegistry:
         for prop in reasoner.getAssociatedProperties():
             self.by_property[prop] = name
 
-    def ensure_loaded(self):
+    def ensure_loaded(self) -> None:
         if self.loaded:
             return
         self.loaded = True
@@ -82,7 +92,7 @@ class _ReasonerRegistry:
             if cls.__name__ not in self.by_name:
                 self.register(cls())
 
-    def get(self, name):
+    def get(self, name: str) -> Any:
         self.ensure_loaded()
         if name not in self.by_name:
             raise KeyError(f"Reasoner '{name}' is not loaded (loaded: {sorted(self.by_name)}). "
@@ -93,7 +103,7 @@ class _ReasonerRegistry:
 reasoners = _ReasonerRegistry()
 
 
-def set_reasoner_packages_source(source):
+def set_reasoner_packages_source(source: Callable[[], list[str]] | None) -> None:
     """Sets the function that lists the Python packages holding reasoner plugins."""
     reasoners.packages_source = source
     reasoners.loaded = False
@@ -108,7 +118,11 @@ class Element:
         eid: ``"<type>-<n>"`` once in the world model; ``""`` for an abstract element (a template).
     """
 
-    def __init__(self, etype="Unknown", elabel="", eid=""):
+    _properties: dict[str, Property]
+    _relations: list[dict]
+    _local_relations: list[dict]
+
+    def __init__(self, etype: str = "Unknown", elabel: str = "", eid: str = "") -> None:
         self._id = eid
         self._type = etype
         self._label = elabel
@@ -119,43 +133,43 @@ class Element:
 
     # --- identity -------------------------------------------------------------------------------
     @property
-    def id(self):
+    def id(self) -> str:
         return self._id
 
     @id.setter
-    def id(self, eid):
+    def id(self, eid: str) -> None:
         self._id = eid
 
     @property
-    def type(self):
+    def type(self) -> str:
         return self._type
 
     @type.setter
-    def type(self, etype):
+    def type(self, etype: str) -> None:
         self._type = etype
         self._touch()
 
     @property
-    def label(self):
+    def label(self) -> str:
         return self._label
 
     @label.setter
-    def label(self, label):
+    def label(self, label: str) -> None:
         self._label = label
         self._touch()
 
-    def _touch(self):
+    def _touch(self) -> None:
         self._last_update = time.time()
 
-    def getLastUpdate(self):
+    def getLastUpdate(self) -> float:
         """time.time() of the last change made through this object or one of its Property objects."""
         return max([self._last_update] + [p.last_update for p in self._properties.values()])
 
-    def isAbstract(self):
+    def isAbstract(self) -> bool:
         """True if the element is not (yet) in the world model."""
         return self._id == ""
 
-    def getIdNumber(self):
+    def getIdNumber(self) -> int:
         """The integer between the first and the second ``-`` of the id (after its ``#``, if it has one):
         ``skiros:Starter-145`` -> 145; -1 when there is no ``-`` or no integer there."""
         tail = self._id[max(self._id.find("#"), 0):]
@@ -167,21 +181,21 @@ class Element:
         except ValueError:
             return -1
 
-    def setUri(self, number):
+    def setUri(self, number: int) -> None:
         """Sets the id to ``<type>-<number>``."""
         self._id = f"{self._type}-{number}"
         self._touch()
 
     # --- properties -----------------------------------------------------------------------------
     @property
-    def available_properties(self):
+    def available_properties(self) -> KeysView[str]:
         return self._properties.keys()
 
     @property
-    def properties(self):
+    def properties(self) -> ValuesView[Property]:
         return self._properties.values()
 
-    def hasProperty(self, key, value=None, not_none=False):
+    def hasProperty(self, key: str, value: Any = None, not_none: bool = False) -> bool:
         """True if the property exists (and holds ``value``; or, with not_none, any value)."""
         prop = self._properties.get(key)
         if prop is None:
@@ -192,7 +206,7 @@ class Element:
             return prop.isSpecified()
         return True
 
-    def getProperty(self, key):
+    def getProperty(self, key: str) -> Property:
         """The Property of ``key``.
 
         Raises:
@@ -203,7 +217,7 @@ class Element:
         except KeyError:
             raise KeyError(f"{self.printState()} has no property '{key}' (it has {sorted(self._properties)})") from None
 
-    def setProperty(self, key, value, datatype=None, force_convertion=False):
+    def setProperty(self, key: str, value: Any, datatype: str | None = None, force_convertion: bool = False) -> None:
         """Sets the values of a property, creating it if needed (reference §4.1a).
 
         Args:
@@ -246,7 +260,7 @@ class Element:
                     self._attach_reasoner(name)
 
     @staticmethod
-    def _set_existing(prop, value, force_convertion):
+    def _set_existing(prop: Property, value: Any, force_convertion: bool) -> None:
         if value is None:
             prop.setValues(None)
             return
@@ -260,7 +274,7 @@ class Element:
                 return
         prop.setValues(value)
 
-    def appendProperty(self, key, value):
+    def appendProperty(self, key: str, value: Any) -> None:
         """Adds a value to a property; an absent property is created as by ``setProperty(key, value)``."""
         if key in self._properties:
             self._properties[key].addValue(value)
@@ -268,7 +282,7 @@ class Element:
         else:
             self.setProperty(key, value)
 
-    def removeProperty(self, key):
+    def removeProperty(self, key: str) -> None:
         """Removes a property (no error if absent); removing ``skiros:DiscreteReasoner`` detaches its reasoners."""
         prop = self._properties.pop(key, None)
         if prop is None:
@@ -280,13 +294,14 @@ class Element:
 
     # --- relations ------------------------------------------------------------------------------
     @staticmethod
-    def _end(x):
+    def _end(x: str | Element) -> str | Element:
         """A relation end as stored: an id string, or an Element not yet in the world model."""
         if isinstance(x, Element) and x.id:
             return x.id
         return x
 
-    def addRelation(self, subj, pred, obj, value=True, abstract=False):
+    def addRelation(self, subj: str | Element, pred: str, obj: str | Element, value: bool = True,
+                    abstract: bool = False) -> None:
         """Adds a relation (no duplicates); ``"-1"`` stands for this element.
 
         An end that is an Element without id makes a local relation, written to the world model
@@ -308,14 +323,15 @@ class Element:
             self._relations.append(rel)
         self._touch()
 
-    def _find_relation(self, subj, pred, obj, value, abstract):
+    def _find_relation(self, subj: Any, pred: str, obj: Any, value: bool, abstract: bool) -> dict | None:
         for r in self._relations:
             if r["src"] == subj and r["type"] == pred and r["dst"] == obj \
                     and r.get("state", True) == value and r.get("abstract", False) == abstract:
                 return r
         return None
 
-    def setRelation(self, subj, pred, obj, value=True, abstract=False):
+    def setRelation(self, subj: str | Element, pred: str, obj: str | Element, value: bool = True,
+                    abstract: bool = False) -> None:
         """Adds the relation after removing the others of ``pred`` that share its ``"-1"`` end(s).
 
         ``setRelation("-1", p, x)`` replaces every relation ``("-1", p, *)``; ``setRelation(x, p, "-1")`` every
@@ -326,7 +342,7 @@ class Element:
         self._relations = [r for r in self._relations if not any(r is old for old in replaced)]
         self.addRelation(subj, pred, obj, value, abstract)
 
-    def getRelations(self, subj="", pred=None, obj=""):
+    def getRelations(self, subj: str = "", pred: str | list[str] | None = None, obj: str = "") -> list[dict]:
         """The relations matching the filters: ``""`` matches anything; ``pred`` is a predicate or a list of them
         (``[]``, ``""`` or a list whose first item is ``""``: any predicate)."""
         if isinstance(pred, str):
@@ -336,12 +352,12 @@ class Element:
                 if (subj == "" or r["src"] == subj) and (obj == "" or r["dst"] == obj)
                 and (preds is None or r["type"] in preds)]
 
-    def getRelation(self, subj="", pred=None, obj=""):
+    def getRelation(self, subj: str = "", pred: str | list[str] | None = None, obj: str = "") -> dict | None:
         """The first matching relation, or None."""
         matches = self.getRelations(subj, pred, obj)
         return matches[0] if matches else None
 
-    def hasRelation(self, subj, pred, obj, value=True, abstract=False):
+    def hasRelation(self, subj: str, pred: str, obj: str, value: bool = True, abstract: bool = False) -> bool:
         """True if the relation is there. As the original, a subject ``"-1"`` or ``""`` (else such an object) is
         also tried as this element's id; and a relation stored with ``"-1"`` is found when asked with the id."""
         if self._find_relation(subj, pred, obj, value, abstract):
@@ -357,18 +373,18 @@ class Element:
             return self._find_relation(s, pred, o, value, abstract) is not None
         return False
 
-    def removeRelation(self, relation):
+    def removeRelation(self, relation: dict) -> None:
         """Removes relations equal to ``relation`` (a dict; missing state/abstract keys match any)."""
         before = len(self._relations)
         self._relations = [r for r in self._relations if not all(r.get(k) == v for k, v in relation.items())]
         if len(self._relations) != before:
             self._touch()
 
-    def removeRelations(self, relations):
+    def removeRelations(self, relations: Iterable[dict]) -> None:
         for r in list(relations):
             self.removeRelation(r)
 
-    def removeRelation2(self, subj, pred, obj, value=True, abstract=False):
+    def removeRelation2(self, subj: str, pred: str, obj: str, value: bool = True, abstract: bool = False) -> None:
         """Removes the relation with exactly these fields; logs an error when there is none."""
         relation = {"src": subj, "type": pred, "dst": obj, "state": value, "abstract": abstract}
         if self._find_relation(subj, pred, obj, value, abstract) is None:
@@ -377,7 +393,7 @@ class Element:
         self.removeRelation(relation)
 
     # --- reasoner data --------------------------------------------------------------------------
-    def _attach_reasoner(self, name):
+    def _attach_reasoner(self, name: str) -> None:
         try:
             reasoner = reasoners.get(name)
         except KeyError as e:
@@ -385,7 +401,7 @@ class Element:
             return
         reasoner.onAddProperties(self)
 
-    def _detach_reasoner(self, name):
+    def _detach_reasoner(self, name: str) -> None:
         try:
             reasoner = reasoners.get(name)
         except KeyError as e:
@@ -393,7 +409,7 @@ class Element:
             return
         reasoner.onRemoveProperties(self)
 
-    def _tag_reasoner(self, name):
+    def _tag_reasoner(self, name: str) -> bool:
         """Adds ``name`` to ``skiros:DiscreteReasoner`` without attaching the reasoner; False if it was there."""
         prop = self._properties.get("skiros:DiscreteReasoner")
         if prop is None:
@@ -405,37 +421,37 @@ class Element:
         self._touch()
         return True
 
-    def setReasoner(self, name):
+    def setReasoner(self, name: str) -> None:
         """Tags the element with a reasoner, which adds its default properties."""
         if self._tag_reasoner(name):
             self._attach_reasoner(name)
 
-    def unsetReasoner(self, name):
+    def unsetReasoner(self, name: str) -> None:
         """Removes a reasoner tag and the reasoner's properties."""
         if self.hasProperty("skiros:DiscreteReasoner", name):
             self.getProperty("skiros:DiscreteReasoner").removeValue(name)
             self._detach_reasoner(name)
 
-    def getAssociatedReasonerId(self, key):
+    def getAssociatedReasonerId(self, key: str) -> str:
         """Name of the reasoner that owns a data code, relation or property, or ``""`` (the original's answer)."""
         reasoners.ensure_loaded()
         return reasoners.by_data_code.get(key) or reasoners.by_relation.get(key) or reasoners.by_property.get(key) \
             or ""
 
-    def _reasoner_for(self, code):
+    def _reasoner_for(self, code: str) -> Any:
         name = self.getAssociatedReasonerId(code)
         if not name:
             raise KeyError(f"No loaded reasoner handles data '{code}' (loaded: {sorted(reasoners.by_name)})")
         return reasoners.get(name)
 
-    def hasData(self, code):
+    def hasData(self, code: str) -> bool:
         return self._reasoner_for(code).hasData(self, code)
 
-    def getData(self, code):
+    def getData(self, code: str) -> Any:
         """Reasoner data, e.g. ``getData(":Position")`` -> [x, y, z]."""
         return self._reasoner_for(code).getData(self, code)
 
-    def setData(self, code, data):
+    def setData(self, code: str, data: Any) -> Any:
         """Sets reasoner data (attaching the reasoner if needed); returns what the reasoner's setData returns."""
         reasoner = self._reasoner_for(code)
         self.setReasoner(reasoner.__class__.__name__)
@@ -444,7 +460,7 @@ class Element:
         return result
 
     # --- matching -------------------------------------------------------------------------------
-    def isInstance(self, abstract, wmi):
+    def isInstance(self, abstract: Element, wmi: Any) -> bool:
         """True if this element matches the template ``abstract``.
 
         Type equal or a subclass, same label (unless the template's is empty or "Unknown"), every
@@ -472,7 +488,7 @@ class Element:
         return True
 
     # --- printing -------------------------------------------------------------------------------
-    def printState(self, verbose=False, filter=""):
+    def printState(self, verbose: bool = False, filter: str = "") -> str:
         """``"<id or type>-<label>"``; with verbose, a line per property (only the key ``filter`` if given) and a
         line per relation (its dict), as the original."""
         text = f"{self._id if self._id else self._type}-{self._label}"
@@ -483,5 +499,5 @@ class Element:
         lines += [str(r) for r in self._relations]
         return "\n".join(lines)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return self.printState()
