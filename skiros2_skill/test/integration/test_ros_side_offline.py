@@ -26,24 +26,10 @@ def local_wmi():
 
 @pytest.fixture
 def manager(local_wmi, monkeypatch):
-    """A SkillManager on the in-process world model (the skill registration's ontology calls are stubbed)."""
+    """A SkillManager on the in-process world model (a real one: skill classes and elements are registered)."""
     from skiros2_skill.ros.skill_manager import SkillManager
 
-    classes = []
-    local_wmi.set_default_prefix = lambda prefix: None
-    local_wmi.get_super_class = lambda cls: None
-    local_wmi.add_class = lambda cls, parent: classes.append((cls, parent)) or True
-    real_add = local_wmi.add_element
-
-    def add_element(e, context_id="scene"):
-        if e.type.startswith("skiros:") and e.label and e.getRelations(pred="skiros:hasSkill"):
-            e._id = f"skiros:Skill-{900 + len(classes)}"  # the local ontology has no classes for the test skills
-            return e
-        return real_add(e, context_id)
-
-    local_wmi.add_element = add_element
     sm = SkillManager("skiros", "skiros:test_robot", False, wmi=local_wmi, node_name="/test_robot", tick_rate=50)
-    sm.classes = classes
     sm.load_skills("skiros2_skill_ros_test_lib")
     for name in ("spin", "hold", "put", "report", "bench_tree", "who_am_i", "boom"):
         sm.add_skill(name)
@@ -134,10 +120,17 @@ def test_camelize():
 # --- the SkillManager on the in-process world model ----------------------------------------------
 def test_manager_registers_skills_and_their_class_chain(manager):
     assert list(manager.skills) == ["spin", "hold", "put", "report", "bench_tree", "who_am_i", "boom"]
-    assert ("skiros:Skiros2SkillRosTestLib", "skiros:Skill") in manager.classes
-    assert ("skiros:Primitives", "skiros:Skiros2SkillRosTestLib") in manager.classes
-    assert ("skiros:Spin", "skiros:Primitives") in manager.classes
-    assert ("skiros:BenchTree", "skiros:Compounds") in manager.classes
+    from skiros2_common.core.world_element import Element
+
+    wmi = manager.wmi  # the class chain is in the (real, in-process) world model's ontology
+    for cls, parent in (("skiros:Skiros2SkillRosTestLib", "skiros:Skill"),
+                        ("skiros:Primitives", "skiros:Skiros2SkillRosTestLib"), ("skiros:Spin", "skiros:Primitives"),
+                        ("skiros:BenchTree", "skiros:Compounds")):
+        assert cls in wmi.get_sub_classes(parent), (cls, parent)
+    registered = {e.label for e in wmi.resolve_elements(Element("skiros:Skill"))}
+    assert {"spin", "hold", "bench_tree"} <= registered
+    assert all(wmi.get_relations(manager.robot.id, "skiros:hasSkill", e.id)
+               for e in wmi.resolve_elements(Element("skiros:Skill")))
     robot = manager.wmi.get_element(manager.robot.id)
     assert robot.getProperty("skiros:SkillMgr").value == "/test_robot"
 

@@ -1,9 +1,6 @@
-"""The task planner tests' world: an in-process world model (the real world model core, as the skill engine
-tests use it) with skills registered the way the skill manager registers them, and pick-and-place scenes.
-
-The world models here use their own copy of the ontologies, so the skill classes added to it do not leak into
-the other packages' tests that share ``local_wmi.shared_ontology()``. ``skiros2_skill/test/lib`` must be on
-``sys.path`` (the tests' conftest puts it there).
+"""The task planner tests' world: an in-process world model (the real world model, as the skill engine tests use
+it) with skills registered the way the skill manager registers them, and pick-and-place scenes.
+``skiros2_skill/test/lib`` must be on ``sys.path`` (the tests' conftest puts it there).
 """
 
 import local_wmi
@@ -11,31 +8,14 @@ import task_test_skills
 
 from skiros2_common.core.world_element import SELF
 from skiros2_skill.ros.utils import SkillHolder
-from skiros2_world_model.core.ontology import Ontology
-from skiros2_world_model.core.world_model import WorldModel
-
-_ONTOLOGY = None
-
-
-def task_ontology():
-    """The project's ontologies, loaded once for the task planner tests."""
-    global _ONTOLOGY
-    if _ONTOLOGY is None:
-        _ONTOLOGY = Ontology()
-        _ONTOLOGY.load_directory(local_wmi.OWL_DIR)
-    return _ONTOLOGY
 
 
 class TaskWorldModel(local_wmi.LocalWorldModelInterface):
-    """``LocalWorldModelInterface`` on the tests' own ontology; ``add_element`` also writes local relations
-    (to Element objects not yet in the world model) as the ROS WorldModelInterface does."""
+    """``LocalWorldModelInterface`` (a world model of its own: the skill classes added to it do not leak into
+    other tests) whose relations of test reasoners are computed, as WorldModelInterface does with loaded ones."""
 
     def __init__(self, reasoners=()):
-        type(self)._count += 1
-        self.ontology = task_ontology()
-        self.wm = WorldModel(self.ontology, f"taskscene{type(self)._count}")
-        self.wm.reset()
-        self.calls = {}
+        super().__init__()
         self.reasoners = {rel: r for r in reasoners for rel in r.getAssociatedRelations()}
 
     def get_reasoner(self, name):
@@ -52,19 +32,6 @@ class TaskWorldModel(local_wmi.LocalWorldModelInterface):
             s, o = self.get_element(subj), self.get_element(obj)
             return [{"src": subj, "type": pred, "dst": obj}] if pred in reasoner.computeRelations(s, o) else []
         return super().get_relations(subj, pred, obj)
-
-    def add_element(self, e, context_id="scene"):
-        pending, e._local_relations = e._local_relations, []
-        super().add_element(e, context_id)
-        for r in pending:
-            other = r["dst"]
-            other.addRelation(e.id, r["type"], SELF, r["state"], r["abstract"])
-            self.add_element(other, context_id)
-        return e
-
-    def add_class(self, cls, parent):
-        self.ontology.add_triples([(cls, "rdf:type", "owl:Class"), (cls, "rdfs:subClassOf", parent)])
-        return True
 
     def register_skill(self, robot, description, label, manager="/test_robot"):
         """Registers a skill of ``robot`` as ``SkillManager.add_skill`` does; returns its SkillHolder."""

@@ -15,8 +15,6 @@ from skiros2_world_model.ros.world_model_interface import (
     SceneCache,
     WorldModelInterface,
     clone_element,
-    join_tables,
-    natural_join,
 )
 
 
@@ -208,26 +206,7 @@ def test_warm_cache_get_decodes_once_and_hands_out_copies(scene):
     assert again.getProperty("skiros:P14").value == 14.0 and again.label == "cup"
 
 
-# --- grounding join --------------------------------------------------------------------------------
-def test_natural_join_on_shared_keys():
-    a, b, c, d = (element(f"skiros:Product-{i}") for i in range(4))
-    left = (("X", "Y"), [(a, b), (a, c), (d, b)])
-    right = (("Y", "Z"), [(b, c), (c, d)])
-    cols, rows = natural_join(left, right)
-    assert cols == ("X", "Y", "Z")
-    assert [[e.id for e in r] for r in rows] == [[a.id, b.id, c.id], [a.id, c.id, d.id], [d.id, b.id, c.id]]
-    # same columns: intersection
-    cols, rows = natural_join((("X", "Y"), [(a, b), (a, c)]), (("X", "Y"), [(a, c)]))
-    assert cols == ("X", "Y") and [(r[0].id, r[1].id) for r in rows] == [(a.id, c.id)]
-
-
-def test_join_tables_merges_until_disjoint():
-    a, b, c = (element(f"skiros:Product-{i}") for i in range(3))
-    tables = [(("X", "Y"), [(a, b)]), (("U", "V"), [(c, c)]), (("Y", "Z"), [(b, c)]), (("Z", "W"), [(c, a)])]
-    joined = join_tables(tables)
-    assert sorted(cols for cols, _ in joined) == [("U", "V"), ("X", "Y", "Z", "W")]
-
-
+# --- the original grounding API (an adapter over skiros2_common.core.grounding) ----------------------------
 class StubWmi(WorldModelInterface):
     """Only resolve_elements and the relation check come from a table (no server)."""
 

@@ -14,7 +14,7 @@ import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 import skiros2_msgs.srv as srvs
-from skiros2_common.core import world_element
+from skiros2_common.core import grounding, world_element
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.vocabulary import CONTAIN, HAS_A, SCENE_PROPERTY, SCENE_ROOT
 from skiros2_common.core.world_element import SELF, Element
@@ -23,7 +23,7 @@ from .ontology_client import OntologyClient, register_own_file
 from .scene_cache import _relation_triples, clone_element
 from .world_model_abstract_interface import WmException, WorldModelAbstractInterface
 
-__all__ = ["Element", "WmException", "WorldModelClient", "join_tables", "natural_join"]
+__all__ = ["Element", "WmException", "WorldModelClient"]
 
 register_own_file(__file__)
 
@@ -32,50 +32,6 @@ DEFAULT_INSTANCIATE_FILTER = (HAS_A, CONTAIN)
 
 def _is_id(x):
     return isinstance(x, str) and x.find("-") > 0
-
-
-def _ident(e):
-    return e.id if e.id else id(e)
-
-
-def natural_join(left, right):
-    """Natural join of two tables ``(columns, rows)`` on their shared columns (elements compared by id).
-
-    Rows keep the order of ``left``, then of ``right``.
-    """
-    cols_l, rows_l = left
-    cols_r, rows_r = right
-    shared = [c for c in cols_l if c in cols_r]
-    extra = [i for i, c in enumerate(cols_r) if c not in cols_l]
-    il = [cols_l.index(c) for c in shared]
-    ir = [cols_r.index(c) for c in shared]
-    index = {}
-    for row in rows_r:
-        index.setdefault(tuple(_ident(row[i]) for i in ir), []).append(row)
-    rows = [row_l + tuple(row_r[i] for i in extra)
-            for row_l in rows_l for row_r in index.get(tuple(_ident(row_l[i]) for i in il), ())]
-    return tuple(cols_l) + tuple(cols_r[i] for i in extra), rows
-
-
-def join_tables(tables):
-    """Joins tables ``(columns, rows)`` that share columns until no two do; returns the remaining tables.
-
-    The original gives up after 15 merge rounds; here every round merges two tables, so it always ends.
-    """
-    tables = [(tuple(c), list(r)) for c, r in tables]
-    merged = True
-    while merged:
-        merged = False
-        for i in range(len(tables)):
-            for j in range(i + 1, len(tables)):
-                if set(tables[i][0]) & set(tables[j][0]):
-                    joined = natural_join(tables[i], tables[j])
-                    tables = tables[:i] + [joined] + [t for k, t in enumerate(tables) if k > i and k != j]
-                    merged = True
-                    break
-            if merged:
-                break
-    return tables
 
 
 class WorldModelClient(OntologyClient, WorldModelAbstractInterface):
@@ -501,97 +457,15 @@ class WorldModelClient(OntologyClient, WorldModelAbstractInterface):
         return bool(self._get_relations(sid, pred, oid, _known)) == state
 
     # --- grounding ------------------------------------------------------------------------------
-    @staticmethod
-    def _is_element_param(ph, key):
-        return key in ph and ph._params[key].dataTypeIs(Element)
-
     def _resolve_elements2(self, keys, ph):
-        """Candidates for the abstract Element params ``keys`` of ``ph`` (grounding, reference §3.10 steps 3-5).
-
-        Each key's template (its param's first value, holding the constraints its preconditions wrote into it)
-        is resolved on the server. For each relation placeholder between two params (a template relation
-        whose other end is the key of another Element param) the pairs of candidates (a concrete value, or
-        the template itself for an abstract param not in ``keys``) for which ``check_relation`` holds are
-        kept; tables that share keys are joined (natural join on the shared keys).
-
-        Args:
-            keys: the keys to ground.
-            ph: the ParamHandler holding the templates.
-
-        Returns:
-            dict: ``{key: [Element, ...]}`` for a key in no relation placeholder, and
-            ``{(key1, key2, ...): [(Element, Element, ...), ...]}`` for keys tied by placeholders; each list in
-            preference order, empty when nothing fits (grounding fails then: see :meth:`ground_params`).
-        """
-        keys = list(keys)
-        first = {}
-        for key in keys:
-            template = ph.getParamValue(key)
-            first[key] = self.resolve_elements(template) if isinstance(template, Element) else []
-        known = {e.id: e for found in first.values() for e in found}
-
-        def side(key):
-            if key in first:
-                return first[key]
-            value = ph.getParamValue(key)
-            return [value] if isinstance(value, Element) else []
-
-        placeholders = []
-        for key in keys:
-            template = ph.getParamValue(key)
-            if not isinstance(template, Element):
-                continue
-            for r in template.getRelations():
-                src, dst = r["src"], r["dst"]
-                if src == SELF and isinstance(dst, str) and dst != key and self._is_element_param(ph, dst):
-                    p = (key, r["type"], dst, r.get("state", True), r.get("abstract", False))
-                elif dst == SELF and isinstance(src, str) and src != key and self._is_element_param(ph, src):
-                    p = (src, r["type"], key, r.get("state", True), r.get("abstract", False))
-                else:
-                    continue
-                if p not in placeholders:
-                    placeholders.append(p)
-        tables = []
-        for s_key, pred, o_key, state, abstract in placeholders:
-            rows = [(e1, e2) for e1 in side(s_key) for e2 in side(o_key)
-                    if self.check_relation(e1, pred, e2, state, abstract, _known=known)]
-            tables.append(((s_key, o_key), rows))
-        result = {}
-        coupled = set()
-        for cols, rows in join_tables(tables):
-            result[cols] = rows
-            coupled.update(cols)
-        for key in keys:
-            if key not in coupled:
-                result[key] = first[key]
-        return result
+        """The candidates of the abstract Element params ``keys`` of ``ph`` (the original's grounding tables,
+        reference §3.10 steps 3-5): :func:`skiros2_common.core.grounding.candidate_tables`."""
+        return grounding.candidate_tables(ph, keys, self)
 
     def ground_params(self, keys, ph, target=None, skill_type=""):
-        """Grounds the abstract Element params ``keys`` (reference §3.10 step 6): the first candidate of each
-        entry of :meth:`_resolve_elements2` is specified into ``target`` (default ``ph``).
-
-        Returns:
-            bool: True when every key got a value; False (nothing specified, "Can t autoparametrize param X."
-            logged) when an entry has no candidate.
-        """
-        matches = self._resolve_elements2(keys, ph)
-        for k, found in matches.items():
-            if not found:
-                log.warn(skill_type or "MatchWm",
-                         "Can t autoparametrize param {}.".format(", ".join(k) if isinstance(k, tuple) else k))
-                return False
-        target = ph if target is None else target
-        chosen = []
-        for k, found in matches.items():
-            if isinstance(k, tuple):
-                for key, e in zip(k, found[0], strict=True):
-                    target.specify(key, e)
-                    chosen.append((key, e))
-            else:
-                target.specify(k, found[0])
-                chosen.append((k, found[0]))
-        log.info("MatchWm", "{}:{}".format(skill_type, "".join(f"[{k}={e.printState()}]" for k, e in chosen)))
-        return True
+        """Grounds the abstract Element params ``keys`` with the first candidates (reference §3.10 step 6):
+        :func:`skiros2_common.core.grounding.ground_first`. False when a key has no candidate."""
+        return grounding.ground_first(keys, ph, target, self, skill_type)
 
     @staticmethod
     def abstract_element_keys(ph):

@@ -304,7 +304,8 @@ class WorldModelService:
             registry.register(reasoner)
             self.wm.add_reasoner(reasoner)
             log.info(_TAG, f"Loaded reasoner {cls.__name__} ({cls.__module__})")
-        registry.loaded = True  # elements in this process use these instances, not fresh ones
+        if self.reasoners_pkgs:  # elements in this process use these instances, not fresh ones
+            registry.loaded = True
 
     def shutdown(self, reason: str = ""):
         """Stop the reasoners and close the journal (a signal ends the run: the journal is marked closed)."""

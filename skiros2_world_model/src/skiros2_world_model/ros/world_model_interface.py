@@ -34,11 +34,10 @@ import skiros2_msgs.srv as srvs
 from skiros2_common.core.world_element import Element
 from skiros2_world_model.core.scene_cache import SceneCache, clone_element
 from skiros2_world_model.core.world_model_abstract_interface import WmException
-from skiros2_world_model.core.world_model_client import WorldModelClient, join_tables, natural_join
+from skiros2_world_model.core.world_model_client import WorldModelClient
 from skiros2_world_model.ros.ontology_interface import OntologyInterface, register_own_file, wait_for_services
 
-__all__ = ["Element", "SceneCache", "WmException", "WorldModelInterface", "clone_element", "join_tables",
-           "natural_join"]
+__all__ = ["Element", "SceneCache", "WmException", "WorldModelInterface", "clone_element"]
 
 register_own_file(__file__)
 
