@@ -30,14 +30,15 @@ The subtree is rebuilt at every start (``expand_on_start``). The skill managers 
 from skiros2_common.core.abstract_skill import SkillDescription, State
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.primitive import PrimitiveBase
+from skiros2_common.core.vocabulary import Progress, TaskResult
 from skiros2_skill.core import processors
 from skiros2_skill.core.skill import SerialStar, SkillBase
 
 __all__ = ["TaskPlan", "TaskPlanStep", "task_plan", "task_plan_step"]
 
-CODE_NO_TASK_MANAGER = -101
-CODE_PLANNING_FAILED = -101
-CODE_PREEMPTED = -100
+CODE_NO_TASK_MANAGER = Progress.SERVER_UNREACHABLE
+CODE_PLANNING_FAILED = Progress.SERVER_UNREACHABLE  # the original's: the task manager gave no plan
+CODE_PREEMPTED = Progress.TASK_PLAN_PREEMPTED
 CODE_REMOTE_STOPPED = -102
 DEFAULT_REPLANS = 3
 
@@ -146,7 +147,7 @@ class task_plan(SkillBase):
 
     def _on_done(self, status, result):
         if result is None:
-            self._result = (1, f"The task manager gave no result (goal status {status})")
+            self._result = (TaskResult.FAILED, f"The task manager gave no result (goal status {status})")
         else:
             self._result = (result.progress_code, result.progress_message)
 
@@ -156,10 +157,10 @@ class task_plan(SkillBase):
         if self._result is None:
             return self.step("Planning..." if not self._plans else f"Planning again (plan {self._plans + 1})...")
         code, message = self._result
-        if code == 2:
+        if code == TaskResult.NOTHING_TO_DO:
             return self.success(message if not self._plans else f"Goal reached after {self._plans} plan(s) "
                                                                  f"({message})")
-        if code != 3:
+        if code != TaskResult.PLAN:
             if self._last_failure is not None:
                 label, text, fcode = self._last_failure
                 return self.fail(f"{label} failed: {text}; planning again failed too: {message} "

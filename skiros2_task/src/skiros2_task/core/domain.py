@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 from skiros2_common.core.world_element import SELF, Element
 from skiros2_task.core.pddl import ROOT_TYPE, Action, Domain, Literal, Parameter, Predicate
+from skiros2_world_model.core.errors import WorldModelError
 
 __all__ = ["DomainError", "PlanningDomain", "PredicateSource", "Skipped", "build_type_hierarchy",
            "generate_domain"]
@@ -206,7 +207,7 @@ class _Builder:
     def get(self, eid, what):
         try:
             return self.wmi.get_element(eid)
-        except Exception as e:  # WmException from the interface
+        except WorldModelError as e:  # WmException (or the store's error, in process)
             raise DomainError(f"{what}: cannot read {eid} from the world model: {e}") from None
 
     def literal(self, label, c, params):

@@ -23,6 +23,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 
+from skiros2_common.core.vocabulary import TaskResult
 from skiros2_task.core.budget import DEFAULT_MAX_FACTS, DEFAULT_PROBLEM_TIMEOUT, Budget, BudgetExceeded, Cancelled
 from skiros2_task.core.domain import DomainError, PlanningDomain, generate_domain
 from skiros2_task.core.goals import GoalError
@@ -39,9 +40,9 @@ from skiros2_task.core.problem import PlanningTask, generate_problem
 
 __all__ = ["CODE_FAILURE", "CODE_NO_SKILLS", "CODE_TASK", "Cancelled", "PlanOutcome", "PlanningRequest"]
 
-CODE_FAILURE = 1
-CODE_NO_SKILLS = 2
-CODE_TASK = 3
+CODE_FAILURE = TaskResult.FAILED
+CODE_NO_SKILLS = TaskResult.NOTHING_TO_DO
+CODE_TASK = TaskResult.PLAN
 
 
 @dataclass

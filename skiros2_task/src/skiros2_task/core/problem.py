@@ -32,6 +32,7 @@ from skiros2_task.core.domain import PlanningDomain
 from skiros2_task.core.goals import Forall, GoalError, parse_goals
 from skiros2_task.core.negation import compile_negations
 from skiros2_task.core.pddl import Domain, Literal, Problem
+from skiros2_world_model.core.errors import WorldModelError
 
 __all__ = ["GoalError", "PlanningTask", "generate_problem"]
 
@@ -62,7 +63,7 @@ class PlanningTask:
 def _get_element(wmi, eid):
     try:
         return wmi.get_element(eid)
-    except Exception:  # WmException: no such element
+    except WorldModelError:  # no such element
         return None
 
 
@@ -125,7 +126,7 @@ class _ProblemBuilder:
             return None
         try:
             template = get(token)
-        except Exception:  # WmException: no such individual
+        except WorldModelError:  # no such individual
             return None
         if template is None or not template.type or template.type == "Unknown":
             return None
@@ -164,7 +165,7 @@ class _ProblemBuilder:
         """The instances a forall variable of class ``cls`` ranges over."""
         try:
             return self.instances(cls)
-        except Exception as e:  # an unknown class
+        except WorldModelError as e:  # an unknown class
             raise GoalError(f"goal forall over {cls}: {e}") from None
 
     def expansion_size(self, goal):

@@ -21,6 +21,8 @@ import threading
 import time
 from dataclasses import dataclass
 
+from skiros2_common.core.vocabulary import Progress
+
 __all__ = ["RemoteStatus", "RemoteStep", "managers"]
 
 SILENCE = 10.0  # seconds without progress of a started remote task before the step fails
@@ -133,15 +135,15 @@ class RemoteStep:
         try:
             smi = managers.get(self.manager, self.author)
         except SkillManagerError as exc:
-            self._set(RemoteStatus("failure", str(exc), -101))
+            self._set(RemoteStatus("failure", str(exc), Progress.SERVER_UNREACHABLE))
             return
         if self._stop.is_set():
-            self._set(RemoteStatus("failure", "Stopped before it started", -100, stopped=True))
+            self._set(RemoteStatus("failure", "Stopped before it started", Progress.TASK_PLAN_PREEMPTED, stopped=True))
             return
         tid = smi.execute(skill_list=[self.holder])
         if tid < 0:
             self._set(RemoteStatus("failure", f"{self.manager} refused to start {self.holder.name} (its log says "
-                                              "why)", -101))
+                                              "why)", Progress.SERVER_UNREACHABLE))
             return
         self.task_id = tid
         self._last_seen = time.monotonic()
@@ -176,7 +178,7 @@ class RemoteStep:
         if status.state == "running" and self._last_seen is not None and \
                 time.monotonic() - self._last_seen > SILENCE:
             self._set(RemoteStatus("failure", f"{self.manager} task {self.task_id}: no progress for {SILENCE:g} s "
-                                              "(the skill manager is lost or blocked)", -101))
+                                              "(the skill manager is lost or blocked)", Progress.SERVER_UNREACHABLE))
             with self._lock:
                 status = self._status
         return status
