@@ -55,8 +55,12 @@ def send_goal(client, goal, done_cb=None, active_cb=None, feedback_cb=None):
             client.gh = gh
             stored = True
             held = list(early)
-        for handler, args in held:
-            handler(*args)
+        # a transition handler reads the goal's state *now*: replaying two early transitions would hand the final
+        # state over twice ("SimpleActionClient received DONE twice"); the last one is replayed, feedback all
+        last = max((i for i, (handler, _) in enumerate(held) if handler == client._handle_transition), default=-1)
+        for i, (handler, args) in enumerate(held):
+            if handler != client._handle_transition or i == last:
+                handler(*args)
 
 
 def quiet_shutdown(server):
