@@ -17,6 +17,7 @@ import time
 
 from rdflib import RDFS
 
+from skiros2_world_model.core import ontology as ontology_module
 from skiros2_world_model.core.ontology import Ontology
 
 OWL_DIR = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "skiros2", "skiros2",
@@ -37,12 +38,15 @@ def main(argv=None):
     parser.add_argument("--reps", type=int, default=5, help="runs per figure (median)")
     args = parser.parse_args(argv)
 
-    def load():
+    def load(parse=True):
+        if parse:
+            ontology_module._PARSED.clear()  # a file loaded again in one process is not parsed again
         onto = Ontology()
         onto.load_directory(OWL_DIR)
         return onto
 
     load_s = timed(load, args.reps)
+    load_again_s = timed(lambda: load(parse=False), args.reps)
     onto = load()
     hierarchy_s = timed(onto.refresh_hierarchy, args.reps)
     counter = iter(range(10**6))
@@ -68,6 +72,8 @@ def main(argv=None):
     is_us = timed(lambda: [onto.is_subclass("cora:Robot", "sumo:Agent") for _ in range(n)], 3) / n * 1e6
     print(f"Ontology store ({len(onto.graph)} triples in {OWL_DIR}), medians of {args.reps}:")
     print(f"| load the files | {load_s * 1e3:.1f} ms |")
+    print(f"| load them again in the same process (parsed once: in-process world models of tests) | "
+          f"{load_again_s * 1e3:.1f} ms |")
     print(f"| hierarchy (OWL 2 RL sub-class/sub-property rules) | {hierarchy_s * 1e3:.1f} ms |")
     print(f"| add a skill class + refreshed answer | {add_s * 1e3:.1f} ms |")
     print(f"| load + owlrl OWLRL_Semantics closure of the same TBox (for comparison) | {closure_s * 1e3:.0f} ms |")
