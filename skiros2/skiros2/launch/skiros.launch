@@ -8,7 +8,8 @@
        robot_ontology_prefix  ontology prefix of the robot individual (default skiros).
        robot_name             the skill manager's node name and the robot individual (default test_robot).
        deploy                 kept for compatibility (the original opened xterms when false): no effect.
-       gui                    the SkiROS2 GUI. It does not exist yet: default false and nothing is started.
+       gui                    open the SkiROS2 GUI (skiros2_gui's standalone host, started by
+                              world_model_server.launch as in the original); default false (headless).
        verbose, debug         passed to the nodes (debug: python3 -m pdb, from an interactive terminal).
        workspace_dir          folder of the user's ontologies and scenes (default skiros2/owl).
        init_scene             scene file (*.turtle) loaded at start, relative to workspace_dir.
@@ -39,7 +40,7 @@
   <include file="$(find skiros2)/launch/world_model_server.launch">
     <arg name="deploy" value="$(arg deploy)"/>
     <arg name="debug" value="$(arg debug)"/>
-    <arg name="gui" value="false"/>
+    <arg name="gui" value="$(arg gui)"/>
     <arg name="init_scene" value="$(arg init_scene)"/>
     <arg name="verbose" value="$(arg verbose)"/>
     <arg name="reasoners_pkgs" value="[skiros2_std_reasoners]"/>
@@ -66,6 +67,4 @@
 
   <node if="$(arg markers)" name="wm_markers" pkg="skiros2_world_model" type="marker_server_node" respawn="true"
         output="screen"/>
-
-  <!-- gui: the SkiROS2 GUI host does not exist yet; nothing is started for gui:=true. -->
 </launch>

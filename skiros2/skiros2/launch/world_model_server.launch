@@ -5,7 +5,8 @@
        deploy          kept for compatibility: the original opened an xterm when false; xterm is not part of
                        this platform, so it has no effect (the node always logs to the screen).
        debug           true: run the node under "python3 -m pdb" (from an interactive terminal).
-       gui             ignored until the SkiROS2 GUI host exists (the original started rqt_gui here).
+       gui             true: open the SkiROS2 GUI (node skiros_gui, skiros2_gui's standalone host of the rqt
+                       plugins; the original started rqt_gui -s gui.skiros here).
        init_scene      scene file (*.turtle) loaded at start, relative to workspace_dir ("" = empty scene).
        verbose         debug-level SkiROS2 log lines.
        reasoners_pkgs  Python packages whose DiscreteReasoner subclasses are loaded (none found: a warning).
@@ -33,4 +34,6 @@
     <rosparam param="reasoners_pkgs" subst_value="true">$(arg reasoners_pkgs)</rosparam>
     <rosparam param="load_contexts" subst_value="true">$(arg load_contexts)</rosparam>
   </node>
+
+  <include if="$(arg gui)" file="$(find skiros2_gui)/launch/skiros_gui.launch"/>
 </launch>

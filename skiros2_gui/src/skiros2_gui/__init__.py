@@ -1,1 +1,2 @@
-"""SkiROS2 GUI: skill and world-model widgets as rqt plugins, with a standalone host where rqt is absent."""
+"""The SkiROS2 GUI: rqt plugins (``skiros2_gui.gui.Skiros`` and the single views of ``skiros2_gui.plugins``) and
+a standalone host for them (``rosrun skiros2_gui skiros_gui``). See the package README."""

@@ -1,0 +1,1 @@
+"""Plain-Python models of the GUI (no Qt, no rospy): settings, values, progress, logs, replay, scene, graph."""

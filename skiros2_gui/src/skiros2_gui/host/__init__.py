@@ -1,0 +1,1 @@
+"""The standalone host of the GUI's rqt plugins (``rosrun skiros2_gui skiros_gui``)."""

@@ -1,0 +1,1 @@
+"""Qt widgets of the SkiROS2 GUI (python_qt_binding): tabs, views, dialogs."""

@@ -1,0 +1,18 @@
+"""The World model view (being written: for now it shows what the GUI is connected to)."""
+
+from __future__ import annotations
+
+from python_qt_binding.QtWidgets import QLabel
+
+from .view import View
+
+__all__ = ["WorldModelView"]
+
+
+class WorldModelView(View):
+    COMPONENTS = ("ros", "wm")
+
+    def __init__(self, parent=None, handle=None):
+        super().__init__(parent, handle)
+        self.body.addWidget(QLabel("World model", self), 1)
+        self.listen()
