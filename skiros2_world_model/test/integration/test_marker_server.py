@@ -234,6 +234,38 @@ def test_select_service(wmi, view):
     wmi.remove_element(b.id)
 
 
+def test_highlight_topic_colours_the_element_and_shows_it_whatever_the_selection(wmi, view):
+    from std_msgs.msg import String
+
+    from skiros2_world_model.ros.marker_server import HIGHLIGHT_COLOUR, NORMAL_COLOUR
+
+    def colour(eid):
+        m = view.markers.get(eid)
+        c = m.controls[0].markers[0].color if m is not None else None
+        return None if c is None else pytest.approx((c.r, c.g, c.b, c.a), abs=1e-6)
+
+    a = add_box(wmi, "lit_a", (1.0, 1.0, 1.0))
+    b = add_box(wmi, "lit_b", (1.0, 1.0, 2.0))
+    pub = rospy.Publisher("/wm_markers/highlight", String, queue_size=1, latch=True)
+    select = rospy.ServiceProxy("/wm_markers/select", srvs.WmModify)
+    try:
+        assert wait_for(lambda: colour(a.id) == NORMAL_COLOUR and colour(b.id) == NORMAL_COLOUR)
+        pub.publish(String(data=a.id))
+        assert wait_for(lambda: colour(a.id) == HIGHLIGHT_COLOUR), view.markers.get(a.id)
+        assert colour(b.id) == NORMAL_COLOUR
+        pub.publish(String(data=b.id))                  # moves to b; a is drawn as before
+        assert wait_for(lambda: colour(b.id) == HIGHLIGHT_COLOUR and colour(a.id) == NORMAL_COLOUR)
+        select(srvs.WmModifyRequest(action="none"))      # nothing selected: only the highlighted one is shown
+        assert wait_for(lambda: a.id not in view.markers and b.id in view.markers)
+        pub.publish(String(data=""))
+        assert wait_for(lambda: b.id not in view.markers)
+    finally:
+        select(srvs.WmModifyRequest(action="all"))
+        pub.unregister()
+        wmi.remove_element(a.id)
+        wmi.remove_element(b.id)
+
+
 def test_markers_resync_after_a_scene_reload(wmi, view):
     box = add_box(wmi, "reload_box", (0.0, 2.0, 0.0))
     assert wait_for(lambda: box.id in view.markers)

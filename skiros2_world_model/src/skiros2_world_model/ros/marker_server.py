@@ -16,6 +16,10 @@ Parameters: ``~show_all`` (bool, default true: every element with a pose), ``~se
 when show_all is false), ``~write_rate`` (Hz, default 20), ``~default_size`` (m, default 0.1),
 ``~reasoner`` (the property filter of the write-back, default ``AauSpatialReasoner``).
 
+Topic ``~highlight`` (std_msgs/String, an element id; "" for none): that element's marker is drawn in the
+highlight colour and shown whatever the selection is (the SkiROS2 GUI publishes the element selected in its
+World Model tab here).
+
 Service ``~select`` (skiros2_msgs/WmModify, only ``action`` and ``elements[].id`` are read):
 ``add`` / ``remove`` add or remove ids from the selection and show only the selection; ``update`` replaces
 the selection; ``all`` shows every element with a pose again; ``none`` clears the selection. The answer lists
@@ -31,7 +35,7 @@ import time
 import rospy
 from geometry_msgs.msg import Pose
 from interactive_markers.interactive_marker_server import InteractiveMarkerServer
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, Marker
 
 import skiros2_common.ros.utils as utils
@@ -95,7 +99,11 @@ def _axis_control(name, mode, x, y, z):
     return c
 
 
-def make_marker(e, default_size=0.1):
+NORMAL_COLOUR = (0.3, 0.6, 0.9, 0.6)
+HIGHLIGHT_COLOUR = (1.0, 0.55, 0.1, 0.85)
+
+
+def make_marker(e, default_size=0.1, highlighted=False):
     """The 6-DOF interactive marker of an element (None without a pose): a box of its size, move/rotate rings."""
     pose = element_pose(e)
     if pose is None:
@@ -111,7 +119,7 @@ def make_marker(e, default_size=0.1):
     box = Marker()
     box.type = Marker.CUBE
     box.scale.x, box.scale.y, box.scale.z = size
-    box.color.r, box.color.g, box.color.b, box.color.a = 0.3, 0.6, 0.9, 0.6
+    box.color.r, box.color.g, box.color.b, box.color.a = HIGHLIGHT_COLOUR if highlighted else NORMAL_COLOUR
     body = InteractiveMarkerControl()
     body.name = "box"
     body.always_visible = True
@@ -156,6 +164,7 @@ class MarkerServer:
         self._shown = {}               # id -> (frame, size, label) of the marker on the server
         self._show_all = bool(show_all)
         self._selected = set(selected)
+        self._highlight = ""
         self._pending = {}             # id -> (frame, Pose) to write to the world model
         self._flush = set()
         self._last_feedback = {}       # id -> monotonic time of the last feedback
@@ -168,6 +177,7 @@ class MarkerServer:
         self._wake = threading.Event()
         self._stopped = threading.Event()
         self._select_srv = rospy.Service("~select", srvs.WmModify, self._on_select)
+        self._highlight_sub = rospy.Subscriber("~highlight", String, self._on_highlight, queue_size=1)
         self._wmi.set_monitor_cb(self._on_monitor)
         self.resync()
         self._thread = threading.Thread(target=self._loop, name="wm_markers", daemon=True)
@@ -219,7 +229,7 @@ class MarkerServer:
                 self._refresh(e.id)
 
     def _wanted(self, eid):
-        return eid in self._elements and (self._show_all or eid in self._selected)
+        return eid in self._elements and (self._show_all or eid in self._selected or eid == self._highlight)
 
     def _refresh_all(self):
         for eid in set(self._shown) | set(self._elements):
@@ -236,10 +246,11 @@ class MarkerServer:
         frame, position, orientation = element_pose(e)
         size = element_size(e, self._default_size)
         shown = self._shown.get(eid)
-        if shown != (frame, size, e.label):
-            marker = make_marker(e, self._default_size)
+        highlighted = eid == self._highlight
+        if shown != (frame, size, e.label, highlighted):
+            marker = make_marker(e, self._default_size, highlighted)
             self._server.insert(marker, self._on_feedback)
-            self._shown[eid] = (frame, size, e.label)
+            self._shown[eid] = (frame, size, e.label, highlighted)
             self._dirty = True
             return
         if time.monotonic() - self._last_feedback.get(eid, -1e9) < _DRAG_HOLD:
@@ -248,7 +259,7 @@ class MarkerServer:
         pose = _pose_msg(position, orientation)
         if current is None or _poses_differ(current.pose, pose):
             if not self._server.setPose(eid, pose, Header(frame_id=frame)):
-                self._server.insert(make_marker(e, self._default_size), self._on_feedback)  # insert still pending
+                self._server.insert(make_marker(e, self._default_size, highlighted), self._on_feedback)  # pending
             self._dirty = True
 
     # --- markers -> world model ----------------------------------------------------------------------
@@ -339,6 +350,15 @@ class MarkerServer:
                 self._server.applyChanges()
             return sorted(self._shown)
 
+    def _on_highlight(self, msg):
+        with self._lock:
+            before, self._highlight = self._highlight, msg.data
+            for eid in {before, msg.data} - {""}:
+                self._refresh(eid)
+            if self._dirty:
+                self._dirty = False
+                self._server.applyChanges()
+
     def _on_select(self, req):
         try:
             shown = self.select(req.action, [m.id for m in req.elements])
@@ -356,6 +376,7 @@ class MarkerServer:
         self._wake.set()
         self._wmi.set_monitor_cb(None)
         self._select_srv.shutdown()
+        self._highlight_sub.unregister()
         self._thread.join(2.0)
         self._server.clear()
         self._server.applyChanges()
