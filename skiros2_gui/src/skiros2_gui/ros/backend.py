@@ -36,6 +36,7 @@ from std_msgs.msg import String
 
 import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
+from skiros2_common.core import world_element
 from skiros2_gui.core.calls import CallRunner
 from skiros2_gui.core.log_format import TaskLogBook
 from skiros2_gui.core.progress import NodeProgress, ProgressMerger
@@ -255,6 +256,8 @@ class Backend:
         self._set_status("wm", OK, f"World model connected ({self._wm_service})")
         self.request_scene()
         self.wm_call(self._fetch_predicates, self._got_predicates, what="ontology relations", key="predicates")
+        self.wm_call(lambda _wmi: world_element.reasoners.ensure_loaded(), what="loading the reasoner plugins",
+                     key="reasoners", on_error=lambda exc: log.warn(_TAG, f"Reasoner plugins not loaded: {exc}"))
 
     def _check_world_model(self):
         if self.wmi is None:
