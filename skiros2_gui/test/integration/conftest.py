@@ -149,15 +149,16 @@ def make_view(qtbot, backend_handle):
 
 def wait_until(qtbot, predicate, timeout=15.0, message=""):
     """Processes Qt events until ``predicate()`` is truthy (fails the test after ``timeout`` s)."""
-    result = {}
+    import time
 
-    def check():
+    deadline = time.monotonic() + timeout
+    while True:
         value = predicate()
-        assert value, message or "condition not met"
-        result["value"] = value
-
-    qtbot.waitUntil(check, timeout=int(timeout * 1000))
-    return result["value"]
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"waited {timeout:g} s: {message or 'condition not met'}")
+        qtbot.wait(20)
 
 
 @pytest.fixture(scope="session")

@@ -151,6 +151,11 @@ class Backend:
         for listener in list(self._listeners):
             try:
                 listener.on_backend(event, data)
+            except RuntimeError as exc:
+                if "has been deleted" in str(exc):        # a Qt view destroyed without shutdown(): forget it
+                    self.remove_listener(listener)
+                else:
+                    log.error(_TAG, f"{type(listener).__name__} failed on {event}: {exc}")
             except Exception as exc:  # noqa: BLE001 - one broken view must not stop the others
                 log.error(_TAG, f"{type(listener).__name__} failed on {event}: {type(exc).__name__}: {exc}")
 
