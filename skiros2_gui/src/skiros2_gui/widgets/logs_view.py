@@ -33,6 +33,7 @@ from skiros2_gui.core.replay import Replay, TaskLog
 from skiros2_gui.core.settings import read_bool, read_str
 from skiros2_gui.ros.backend import DEFAULT_LOG_FOLDER
 
+from .graph_view import GraphPanel
 from .node_panel import NodePanel
 from .task_tree import TaskTreeWidget
 from .view import View
@@ -164,6 +165,10 @@ class LogsView(View):
         self.replay_tree = TaskTreeWidget(self.replay_tabs, newest_first=False)
         self.replay_tree.node_selected.connect(self._replay_node_selected)
         self.replay_tabs.addTab(self.replay_tree, "Tree")
+        self.replay_graph = GraphPanel(self.replay_tabs)
+        self.replay_graph.message.connect(self.notify)
+        self.replay_graph.node_clicked.connect(self._replay_graph_clicked)
+        self.replay_tabs.addTab(self.replay_graph, "Graph")
         pl.addWidget(self.replay_tabs, 3)
         self.replay_node = NodePanel(player)
         pl.addWidget(self.replay_node, 2)
@@ -316,7 +321,12 @@ class LogsView(View):
         self._on_replay_shown(task)
 
     def _on_replay_shown(self, task):
-        """Hook for the graph view (step 5 of the GUI): the replayed tree was shown."""
+        self.replay_graph.show_task(task)
+
+    def _replay_graph_clicked(self, node_id):
+        if self._replay_key is not None:
+            root = self.replay.task.root if self.replay is not None else None
+            self.replay_tree.select_task(self._replay_key, -1 if root is not None and root.id == node_id else node_id)
 
     def _replay_node_selected(self, key, node_id):
         if self.replay is not None and key is not None:

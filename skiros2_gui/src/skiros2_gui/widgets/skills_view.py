@@ -29,6 +29,7 @@ from python_qt_binding.QtWidgets import (
 from skiros2_gui.core.settings import read_bool, read_json
 from skiros2_gui.core.skill_catalog import RecentSkills, short_name
 
+from .graph_view import GraphPanel
 from .node_panel import NodePanel
 from .param_editor import ParamTable
 from .skill_tree import SkillTreeWidget
@@ -137,6 +138,10 @@ class SkillsView(View):
         task_tools.addWidget(self.clear_button)
         tp.addLayout(task_tools)
         self.task_tabs.addTab(tasks_page, "Tasks")
+        self.graph = GraphPanel(self.task_tabs)
+        self.graph.node_clicked.connect(self._graph_node_clicked)
+        self.graph.message.connect(self.notify)
+        self.task_tabs.addTab(self.graph, "Graph")
         self.node_panel = NodePanel(right)
         right.setStretchFactor(0, 3)
         right.setStretchFactor(1, 2)
@@ -187,7 +192,28 @@ class SkillsView(View):
         key, node = self.task_tree.selected()
         if key is not None and key in changed:
             self.node_panel.show_node(self.task_tree.task(key), node)
+        self._update_graph(changed)
         self._update_buttons()
+
+    def _graph_key(self):
+        """The task the graph draws: the selected one, else the newest."""
+        key, _node = self.task_tree.selected()
+        if key is None:
+            keys = self.task_tree.task_keys()
+            key = keys[-1] if keys else None
+        return key
+
+    def _update_graph(self, changed=None):
+        key = self._graph_key()
+        if changed is None or key in changed or (self.graph.view.task is None) != (key is None) or (
+                self.graph.view.task is not None and self.graph.view.task.key != key):
+            self.graph.show_task(self.task_tree.task(key) if key is not None else None)
+
+    def _graph_node_clicked(self, node_id):
+        key = self.graph.view.task.key if self.graph.view.task is not None else None
+        if key is not None:
+            root = self.graph.view.task.root
+            self.task_tree.select_task(key, -1 if root is not None and root.id == node_id else node_id)
 
     # --- skill selection ------------------------------------------------------------------------------
     def selected_skill(self):
@@ -328,6 +354,7 @@ class SkillsView(View):
 
     def _on_node_selected(self, key, node_id):
         self.node_panel.show_node(self.task_tree.task(key) if key is not None else None, node_id)
+        self._update_graph()
         self._update_buttons()
 
     def _update_buttons(self):
