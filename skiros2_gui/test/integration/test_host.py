@@ -64,3 +64,28 @@ def test_an_unknown_plugin_name_lists_the_plugins_and_fails(tmp_path):
         log.close()
     out = (tmp_path / "host.log").read_text()
     assert "No plugin matches 'nosuchplugin'" in out and "skiros2_gui/SkirosSkills" in out, out
+
+
+def test_skiros_launch_gui_true_opens_the_gui_connected_to_the_system(ros_node, start_node, tmp_path):
+    import rospy
+
+    ns = "/gui_launch"
+    env = dict(ros_node.env, ROS_NAMESPACE=ns, QT_QPA_PLATFORM="offscreen", XDG_RUNTIME_DIR="/tmp",
+               XDG_CONFIG_HOME=str(tmp_path / "config"))
+    proc = start_node(["roslaunch", "--wait", "skiros2", "skiros.launch", "gui:=true",
+                       "libraries_list:=[skiros2_std_skills]", "skill_list:=[wait]"], name="gui_launch", env=env)
+    try:
+        for text in ("SkiROS open", "World model connected", f"Skill managers: {ns}/test_robot"):
+            out = wait_for_text(tmp_path / "gui_launch.log", text, proc.proc, timeout=90)
+            assert text in out, out[-3000:]
+        code = proc.stop()
+        out = proc.output()
+        assert code == 0, out[-3000:]
+        assert "skiros_gui: closed; settings saved to" in out
+        assert (tmp_path / "config" / "skiros2" / "skiros_gui.json").exists()
+        for bad in ("Traceback", "[FATAL]"):
+            assert bad not in out, out[-3000:]
+    finally:
+        proc.stop()
+        if rospy.has_param(ns):
+            rospy.delete_param(ns)

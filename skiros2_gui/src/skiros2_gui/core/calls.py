@@ -114,7 +114,8 @@ class CallRunner:
             self._pending = {h for h in self._pending if not h.done}
         for h in expired:
             if h.on_error is not None:
-                h.on_error(CallTimeout(f"{h.what}: no answer within {h.timeout:g} s"))
+                h.on_error(CallTimeout(f"no answer within {h.timeout:g} s ({h.what}): the server is slow or stopped; "
+                                       "what was asked may still be done when it answers"))
         return expired
 
     def _lane(self, name):

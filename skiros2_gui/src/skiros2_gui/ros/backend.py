@@ -26,11 +26,14 @@ from __future__ import annotations
 
 import collections
 import os
+import socket
 import threading
 import time
+import urllib.parse
 import xmlrpc.client
 
 import rosgraph
+import rosgraph.network
 import rospy
 from std_msgs.msg import String
 
@@ -68,12 +71,20 @@ class _TimeoutTransport(xmlrpc.client.Transport):
 
 
 def _service_exists(name, timeout=1.0):
-    """True if the master knows the service (an XML-RPC call with a timeout: the master may be down)."""
+    """True if the master knows the service and its server accepts a connection (a killed server stays registered
+    with the master). Both with timeouts: the master may be down, the server stopped."""
     try:
         proxy = xmlrpc.client.ServerProxy(rosgraph.get_master_uri(), transport=_TimeoutTransport(timeout))
-        code, _, _ = proxy.lookupService(rospy.get_name(), name)
-        return code == 1
-    except (OSError, xmlrpc.client.Error):
+        code, _, uri = proxy.lookupService(rospy.get_name(), name)
+        if code != 1:
+            return False
+        host, port = urllib.parse.urlsplit(uri).hostname, urllib.parse.urlsplit(uri).port
+        with socket.create_connection((host, port), timeout=timeout) as s:
+            # rospy's own probe (wait_for_service): the server drops it without a log line
+            rosgraph.network.write_ros_handshake_header(s, {"probe": "1", "md5sum": "*", "service": name,
+                                                            "callerid": rospy.get_name()})
+            return True
+    except (OSError, ValueError, xmlrpc.client.Error):
         return False
 
 
@@ -117,6 +128,8 @@ class Backend:
         self.wmi = None
         self.layer = None
         self.markers_ns = "wm_markers"
+        self.wm_timeout = WM_TIMEOUT
+        self.command_timeout = COMMAND_TIMEOUT
         self._listeners = []
         self._log = collections.deque(maxlen=20000)
         self._log_seq = 0
@@ -299,7 +312,7 @@ class Backend:
             return
         self.scene.begin_resync()
         self.wm_call(lambda wmi: wmi.get_scene(), self._got_scene, self._scene_failed, what="reading the scene",
-                     key="scene", timeout=15.0)
+                     key="scene", timeout=max(15.0, self.wm_timeout))
 
     def _got_scene(self, result):
         elements, snapshot = result
@@ -319,8 +332,10 @@ class Backend:
         self.predicates = predicates
         self._emit("predicates", predicates)
 
-    def wm_call(self, fn, on_done=None, on_error=None, what="world model call", key=None, timeout=WM_TIMEOUT):
-        """Runs ``fn(wmi)`` off the GUI thread; ``on_done(result)`` / ``on_error(exception)`` on the GUI thread."""
+    def wm_call(self, fn, on_done=None, on_error=None, what="world model call", key=None, timeout=None):
+        """Runs ``fn(wmi)`` off the GUI thread; ``on_done(result)`` / ``on_error(exception)`` on the GUI thread.
+
+        ``timeout`` defaults to ``wm_timeout`` (8 s); a call not answered by then is reported as timed out."""
         def call():
             wmi = self.wmi
             if wmi is None:
@@ -333,7 +348,8 @@ class Backend:
             else:
                 self._emit("notice", (ERROR, f"{what} failed: {exc}"))
 
-        return self.runner.submit(call, on_done, failed, timeout=timeout, key=key, lane="wm", what=what)
+        return self.runner.submit(call, on_done, failed, timeout=timeout or self.wm_timeout, key=key, lane="wm",
+                                  what=what)
 
     def highlight(self, element_id):
         """Shows the element's marker highlighted in RViz (the world model's marker server), "" for none."""
@@ -420,7 +436,7 @@ class Backend:
                                    "a missing skill)")
             return tid
 
-        return self.runner.submit(call, on_done, on_error, timeout=COMMAND_TIMEOUT, lane=manager,
+        return self.runner.submit(call, on_done, on_error, timeout=self.command_timeout, lane=manager,
                                   what=f"starting {holder.name} on {manager}")
 
     def task_command(self, manager, action, task_id, on_done=None, on_error=None):
@@ -434,7 +450,7 @@ class Backend:
                                    "ended)")
             return tid
 
-        return self.runner.submit(call, on_done, on_error, timeout=COMMAND_TIMEOUT, lane=manager,
+        return self.runner.submit(call, on_done, on_error, timeout=self.command_timeout, lane=manager,
                                   what=f"{action.replace('_', ' ')} task {task_id} on {manager}")
 
     def set_debug(self, debug):
@@ -447,7 +463,7 @@ class Backend:
             self.layer.set_debug(self._debug)
             return self._debug
 
-        return self.runner.submit(call, timeout=COMMAND_TIMEOUT, lane="debug", key="debug",
+        return self.runner.submit(call, timeout=self.command_timeout, lane="debug", key="debug",
                                   what="switching 'show running parameters'",
                                   on_error=lambda exc: self._emit("notice", (ERROR, str(exc))))
 
