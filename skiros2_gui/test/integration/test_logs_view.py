@@ -65,9 +65,10 @@ def test_a_saved_task_log_replays_step_by_step(view, robot, gui, qtbot, tmp_path
         view.save_logs.setChecked(False)
     assert final.state == 1
     view.refresh_files()
-    names = [view.files.item(i).text() for i in range(view.files.count())]
-    [name] = [n for n in names if f"_test_robot_task{tid}_" in n]
-    view.open_log(os.path.join(str(tmp_path), name))
+    paths = [view.files.item(i).data(0x0100) for i in range(view.files.count())]     # Qt.UserRole
+    [path] = [p for p in paths if f"_test_robot_task{tid}_" in os.path.basename(p)]
+    assert f"test_robot #{tid}" in view.files.item(paths.index(path)).text()
+    view.open_log(path)
     gui.wait_until(qtbot, lambda: view.replay is not None and view.replay.position == 0, 15, view.messages.text())
     key = ("/test_robot", tid)
     first = view.replay_tree.task(key)

@@ -300,7 +300,8 @@ def test_show_running_parameters_fills_the_node_panel(view, gui, qtbot):
 
         def shown():
             table = view.node_panel.params
-            return {table.item(r, 0).text(): table.item(r, 1).text() for r in range(table.rowCount())}
+            return {table.item(r, 0).text(): table.item(r, 1).text() for r in range(table.rowCount())
+                    if table.item(r, 1) is not None}
 
         values = gui.wait_until(qtbot, lambda: shown() if shown().get("Name") == "watched" else None, 15,
                                 f"parameters not shown: {shown()}")

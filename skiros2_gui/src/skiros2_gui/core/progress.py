@@ -176,10 +176,12 @@ class TaskProgress:
         return changed, new_ids
 
     def copy(self):
-        """A copy that shares the (immutable by convention) NodeProgress objects."""
+        """A copy for a view: its own node map (the NodeProgress objects are never changed, only replaced); the
+        history is shared with the live task (the merger appends to it: read it with ``history.get(node_id)``,
+        do not iterate over the dict)."""
         clone = TaskProgress(self.robot, self.task_id, self._limit)
         clone.nodes = dict(self.nodes)
-        clone.history = {k: list(v) for k, v in self.history.items()}
+        clone.history = self.history
         clone.started, clone.updated, clone.lost, clone.revision = self.started, self.updated, self.lost, self.revision
         return clone
 

@@ -18,7 +18,8 @@ The GUI thread calls :meth:`Backend.pump` from a timer (10 Hz): it reports the c
 and hands the listeners what changed since the last pump (tasks, log lines, scene revision). Listeners
 implement ``on_backend(event, data)``; events: ``status`` ``(component, level, text)``, ``agents``
 (``{manager: {label: SkillHolder}}``), ``skill_classes`` (``{class: parent}``), ``tick_rates``,
-``progress`` ``(changed, removed)``, ``log`` ``[(wall_time, NodeProgress)]``, ``scene`` (revision),
+``progress`` ``(changed, removed)``, ``log`` ``(records, count)`` (the newest records ``[(wall_time,
+NodeProgress)]`` and how many arrived since the last pump), ``scene`` (revision),
 ``predicates`` (TreePredicates), ``notice`` ``(level, text)``.
 """
 
@@ -52,6 +53,7 @@ OK, WAITING, ERROR = "ok", "waiting", "error"
 DEFAULT_LOG_FOLDER = os.path.join("~", ".skiros", "logs")
 WM_TIMEOUT = 8.0         # s for a world-model call from the GUI
 COMMAND_TIMEOUT = 8.0    # s for a skill manager command (preempt waits up to 5 s for the task to end)
+LOG_LINES_PER_PUMP = 200  # newest log records handed to the views per pump (a screen shows a few dozen)
 LOST_AFTER = 4.0         # s without progress: a running task's manager is gone (paused tasks report every 1 s)
 
 
@@ -185,6 +187,15 @@ class Backend:
             log.info(_TAG, text)
         self._post_event("status", (component, level, text))
 
+    def clear_log(self):
+        with self._log_lock:
+            self._log.clear()
+
+    def recent_log(self):
+        """The newest progress records ``[(wall_time, NodeProgress)]`` (at most 20000), oldest first."""
+        with self._log_lock:
+            return list(self._log)
+
     def notice(self, level, text):
         """A message for the user (shown in the status line of the views); from any thread."""
         if level == ERROR:
@@ -199,10 +210,12 @@ class Backend:
             self._emit("progress", (changed, removed))
         with self._log_lock:
             new = self._log_seq - self._log_taken
-            records = list(self._log)[-new:] if new > 0 else []
             self._log_taken = self._log_seq
-        if records:
-            self._emit("log", records)
+            if new > 0:
+                shown = min(new, LOG_LINES_PER_PUMP, len(self._log))
+                records = [self._log[-i] for i in range(shown, 0, -1)]
+        if new > 0:
+            self._emit("log", (records, new))
         revision = self.scene.revision
         if revision != self._scene_revision:
             self._scene_revision = revision

@@ -161,8 +161,9 @@ class RelationsTable(QTableWidget):
         self.setSelectionMode(QAbstractItemView.SingleSelection)
         self.setEditTriggers(QAbstractItemView.NoEditTriggers)
         self.setAlternatingRowColors(True)
-        for c in range(3):
-            self.horizontalHeader().setSectionResizeMode(c, QHeaderView.Stretch)
+        self.horizontalHeader().setSectionResizeMode(0, QHeaderView.Stretch)
+        self.horizontalHeader().setSectionResizeMode(1, QHeaderView.ResizeToContents)
+        self.horizontalHeader().setSectionResizeMode(2, QHeaderView.Stretch)
         self._rows = []
 
     def show_relations(self, e, names=None):
@@ -182,7 +183,7 @@ class RelationsTable(QTableWidget):
         self.setRowCount(len(rows))
         for i, (triple, s_text, o_text) in enumerate(shown):
             for c, text in enumerate((s_text, triple[1], o_text)):
-                item = _item(text, tooltip=" ".join(triple))
+                item = _item(text, tooltip=f"{triple[0]}  {triple[1]}  {triple[2]}")
                 item.setData(KEY_ROLE, triple)
                 if e is not None and triple[c] == e.id and c != 1:
                     font = QFont(item.font())

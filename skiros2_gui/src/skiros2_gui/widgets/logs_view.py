@@ -3,8 +3,8 @@ of a saved task log in a tree (step forward and back through its updates, or pla
 
 from __future__ import annotations
 
-import collections
 import os
+import re
 import time
 
 from python_qt_binding.QtCore import Qt, QTimer
@@ -41,7 +41,19 @@ from .view import View
 __all__ = ["LogsView"]
 
 VIEW_LINES = 5000
-KEPT_RECORDS = 20000
+
+
+_LOG_NAME = re.compile(r"^\d{4}-(\d\d-\d\d)_(\d\d)-(\d\d)-(\d\d)_(.+)_task(\d+)_(.*)\.jsonl$")
+
+
+def _log_title(file_name):
+    """``12-16 19:37:54`` and ``test_robot #5 gui_mission`` (two lines) for a task log's file name (the name
+    itself otherwise)."""
+    m = _LOG_NAME.match(file_name)
+    if m is None:
+        return file_name
+    day, hh, mm, ss, robot, task, skill = m.groups()
+    return f"{day} {hh}:{mm}:{ss}\n{robot} #{task}  {skill}"
 
 
 class LogsView(View):
@@ -52,7 +64,9 @@ class LogsView(View):
     def __init__(self, parent=None, handle=None):
         super().__init__(parent, handle)
         self.setObjectName("LogsView")
-        self._records = collections.deque(maxlen=KEPT_RECORDS)
+        self._received = self._skipped = 0
+        self._counted_at = time.monotonic()
+        self._stale = False
         self._filter = LineFilter()
         self.replay = None
         self._replay_key = None
@@ -98,6 +112,9 @@ class LogsView(View):
         clear = QPushButton("Clear", self)
         clear.clicked.connect(self.clear)
         row.addWidget(clear)
+        self.counts = QLabel("", self)
+        self.counts.setStyleSheet("color:#707070;")
+        row.addWidget(self.counts)
         self.body.addLayout(row)
 
         split = QSplitter(Qt.Vertical, self)
@@ -119,6 +136,8 @@ class LogsView(View):
         fl.setContentsMargins(0, 0, 0, 0)
         self.files = QListWidget(files)
         self.files.setObjectName("savedLogs")
+        self.files.setWordWrap(True)
+        self.files.setAlternatingRowColors(True)
         self.files.itemActivated.connect(lambda item: self.open_log(item.data(Qt.UserRole)))
         fl.addWidget(self.files, 1)
         buttons = QHBoxLayout()
@@ -169,12 +188,17 @@ class LogsView(View):
         self.replay_graph.message.connect(self.notify)
         self.replay_graph.node_clicked.connect(self._replay_graph_clicked)
         self.replay_tabs.addTab(self.replay_graph, "Graph")
-        pl.addWidget(self.replay_tabs, 3)
-        self.replay_node = NodePanel(player)
-        pl.addWidget(self.replay_node, 2)
-        rl.addWidget(player, 3)
-        split.setStretchFactor(0, 2)
-        split.setStretchFactor(1, 3)
+        inner = QSplitter(Qt.Vertical, player)
+        inner.addWidget(self.replay_tabs)
+        self.replay_node = NodePanel(inner)
+        inner.addWidget(self.replay_node)
+        inner.setStretchFactor(0, 3)
+        inner.setStretchFactor(1, 1)
+        inner.setSizes([330, 140])
+        pl.addWidget(inner, 1)
+        rl.addWidget(player, 4)
+        files.setMaximumWidth(260)
+        split.setSizes([210, 540])
         self.split = split
         self.body.addWidget(split, 1)
         self._player = QTimer(self)
@@ -183,21 +207,52 @@ class LogsView(View):
         self._update_replay_controls()
 
     # --- the live log -------------------------------------------------------------------------------
-    def on_log(self, records):
-        self._records.extend(records)
-        if self.freeze.isChecked():
+    def on_log(self, data):
+        """The newest records of the last 0.1 s (at most LOG_LINES_PER_PUMP: a screen shows a few dozen lines;
+        every record is in the task logs). Nothing is drawn while the tab is hidden or held."""
+        records, count = data
+        self._received += count
+        self._skipped += count - len(records)
+        if self.freeze.isChecked() or not self.isVisible():
+            self._stale = True
+            return
+        if self._stale:
+            self._refilter()
             return
         lines = [format_line(node, wall) for wall, node in records if self._filter.matches(node)]
         if lines:
-            self.text.appendPlainText("\n".join(lines[-VIEW_LINES:]))
+            self.text.appendPlainText("\n".join(lines))
+        self._update_counts()
+
+    def _update_counts(self):
+        now = time.monotonic()
+        if now - self._counted_at < 1.0:
+            return
+        rate = self._received / (now - self._counted_at)
+        skipped = self._skipped
+        self._counted_at, self._received, self._skipped = now, 0, 0
+        self.counts.setText(f"{rate:.0f} lines/s" + (f", {skipped} not drawn (in the saved task logs)" if skipped
+                                                      else ""))
+
+    def showEvent(self, event):  # noqa: N802 - Qt's name
+        super().showEvent(event)
+        if self._stale:
+            self._refilter()
 
     def _filters_changed(self):
         self._filter = LineFilter(self.include.text(), self.exclude.text())
         self._refilter()
 
     def _refilter(self):
-        lines = [format_line(node, wall) for wall, node in self._records if self._filter.matches(node)]
-        self.text.setPlainText("\n".join(lines[-VIEW_LINES:]))
+        self._stale = False
+        lines = []
+        for wall, node in reversed(self.backend.recent_log()):
+            if self._filter.matches(node):
+                lines.append(format_line(node, wall))
+                if len(lines) >= VIEW_LINES:
+                    break
+        lines.reverse()
+        self.text.setPlainText("\n".join(lines))
         self.text.moveCursor(self.text.textCursor().End)
 
     def lines(self):
@@ -206,7 +261,7 @@ class LogsView(View):
         return text.split("\n") if text else []
 
     def clear(self):
-        self._records.clear()
+        self.backend.clear_log()
         self.text.clear()
 
     # --- saving -------------------------------------------------------------------------------------
@@ -240,7 +295,7 @@ class LogsView(View):
         except OSError:
             return
         for e in sorted(entries, key=lambda e: e.stat().st_mtime, reverse=True)[:200]:
-            item = QListWidgetItem(e.name)
+            item = QListWidgetItem(_log_title(e.name))
             item.setData(Qt.UserRole, e.path)
             item.setToolTip(f"{e.path} ({e.stat().st_size // 1024 + 1} kB)")
             self.files.addItem(item)

@@ -70,16 +70,14 @@ class NodePanel(QWidget):
         params_box = QGroupBox("Parameters", split)
         pl = QVBoxLayout(params_box)
         self.params = _table(["Parameter", "Value", "Type"], params_box)
-        self.params_hint = QLabel("", params_box)
-        self.params_hint.setWordWrap(True)
-        self.params_hint.setStyleSheet("color:#707070;")
         pl.addWidget(self.params, 1)
-        pl.addWidget(self.params_hint)
         history_box = QGroupBox("Progress history", split)
         hl = QVBoxLayout(history_box)
         self.history = _table(["Time", "State", "Code", "Message"], history_box)
         hl.addWidget(self.history, 1)
         split.setSizes([360, 520])
+        for table in (self.params, self.history):
+            table.setMinimumHeight(60)
         layout.addWidget(split, 1)
         self._shown = None
 
@@ -102,22 +100,27 @@ class NodePanel(QWidget):
         self._shown = key
         if node is None:
             self.title.setText("Select a node of a task to see its parameters and progress.")
+            self.params.clearSpans()
             self.params.setRowCount(0)
             self.history.setRowCount(0)
-            self.params_hint.setText("")
             return
         processor = f" · processor <code>{node.processor}</code>" if node.processor else " · primitive"
         self.title.setText(f"<b>{node.label}</b> ({node.type}){processor} · node {node.id} of task {task.task_id} on "
                            f"{task.robot} · <b>{state_name(node.state)}</b>")
         rows = param_rows(node.params)
-        self.params.setRowCount(len(rows))
+        self.params.clearSpans()
+        if node.params is None:
+            self.params.setRowCount(1)
+            self.params.setSpan(0, 0, 1, 3)
+            hint = QTableWidgetItem("Turn on 'Show running parameters' to see the values the node works with.")
+            hint.setForeground(QBrush(QColor("#707070")))
+            self.params.setItem(0, 0, hint)
+        self.params.setRowCount(len(rows) if node.params is not None else 1)
         for r, row in enumerate(rows):
             for c, text in enumerate(row):
                 item = QTableWidgetItem(text)
                 item.setToolTip(text)
                 self.params.setItem(r, c, item)
-        self.params_hint.setText("" if node.params is not None else
-                                 "Turn on 'Show running parameters' to see the values the node works with.")
         entries = task.history.get(node.id, [])
         self.history.setRowCount(len(entries))
         for r, e in enumerate(reversed(entries)):

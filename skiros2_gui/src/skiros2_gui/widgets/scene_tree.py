@@ -42,8 +42,8 @@ class SceneTreeWidget(QTreeWidget):
         self.setAlternatingRowColors(True)
         self.header().setSectionResizeMode(0, QHeaderView.Interactive)
         self.header().setStretchLastSection(True)
-        self.setColumnWidth(0, 260)
-        self.setColumnWidth(1, 170)
+        self.setColumnWidth(0, 250)
+        self.setColumnWidth(1, 150)
         self._items = {}           # element id -> item
         self._groups = {}          # robot id -> its "skills" group item
         self._filter = ""

@@ -101,9 +101,10 @@ class SkillTreeWidget(QTreeWidget):
                 parent.addChild(item)
                 self._items[e.key] = item
             self._apply_filter()
+            kept = selected != ("", "") and self.select(*selected)   # the same skill: no signal, values stay
         finally:
             self.blockSignals(False)
-        if selected != ("", "") and not self.select(*selected):
+        if selected != ("", "") and not kept:
             self.skill_selected.emit("", "")
 
     def set_recent(self, recent):

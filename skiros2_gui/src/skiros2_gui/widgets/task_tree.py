@@ -26,18 +26,28 @@ def task_state_text(task, paused=False):
     return state_name(task.state)
 
 
+_BRUSHES = {}
+_PAUSED = (QBrush(QColor("#d6e4f5")), QBrush(QColor("#1f3b66")))
+
+
 def _colours(state, lost=False):
-    fill, text = LOST_COLOURS if lost else STATE_COLOURS.get(state, STATE_COLOURS[4])
-    return QBrush(QColor(fill)), QBrush(QColor(text))
+    """(fill, text) brushes of a state (made once: a QBrush per update costs more than the update)."""
+    key = (state, lost)
+    brushes = _BRUSHES.get(key)
+    if brushes is None:
+        fill, text = LOST_COLOURS if lost else STATE_COLOURS.get(state, STATE_COLOURS[4])
+        brushes = _BRUSHES[key] = (QBrush(QColor(fill)), QBrush(QColor(text)))
+    return brushes
 
 
 class _Task:
-    __slots__ = ("item", "nodes", "shown", "ids", "revision", "task")
+    __slots__ = ("item", "nodes", "shown", "pending", "ids", "revision", "task")
 
     def __init__(self, item):
         self.item = item
         self.nodes = {}       # node id -> item
         self.shown = {}       # node id -> what the item shows
+        self.pending = {}     # node id -> (NodeProgress, lost) not drawn yet: the row is out of view
         self.ids = []
         self.revision = -1
         self.task = None
@@ -57,13 +67,16 @@ class TaskTreeWidget(QTreeWidget):
         self.setUniformRowHeights(True)
         self.header().setSectionResizeMode(0, QHeaderView.Interactive)
         self.header().setStretchLastSection(True)
-        self.setColumnWidth(0, 300)
-        self.setColumnWidth(1, 80)
-        self.setColumnWidth(2, 70)
+        self.setColumnWidth(0, 340)
+        self.setColumnWidth(1, 76)
+        self.setColumnWidth(2, 62)
         self._tasks = {}
         self._paused = set()
         self._newest_first = newest_first
         self.itemSelectionChanged.connect(self._on_selection)
+        self.itemExpanded.connect(self._flush_visible)
+        self.verticalScrollBar().valueChanged.connect(self._flush_visible)
+        self.horizontalScrollBar().valueChanged.connect(self._flush_visible)
 
     # --- content ------------------------------------------------------------------------------------
     def update_tasks(self, changed, removed=()):
@@ -125,34 +138,59 @@ class TaskTreeWidget(QTreeWidget):
         if ids != t.ids:
             self._rebuild(t, task)
         lost = task.lost and not task.ended
+        viewport = self.viewport().rect()
         for nid, node in task.nodes.items():
             item = t.nodes.get(nid)
             if item is None:
                 continue
             shown = (node.label, node.processor, node.state, lost, round(node.progress_time, 1), node.message)
             if t.shown.get(nid) == shown:
+                t.pending.pop(nid, None)
                 continue
-            old = t.shown.get(nid)
-            t.shown[nid] = shown
-            if old is None or old[0] != node.label:
-                item.setText(0, node.label)
-                item.setToolTip(0, f"{node.type} · {node.label} · processor {node.processor or '(primitive)'}"
-                                   f" · id {node.id}")
-            if old is None or old[1] != node.processor:
-                item.setIcon(0, processor_icon(node.processor, node.parent_id == -1))
-            if old is None or old[2] != node.state or old[3] != lost:
-                fill, text = _colours(node.state, lost)
-                item.setText(1, "lost" if lost else state_name(node.state))
-                item.setBackground(1, fill)
-                item.setForeground(1, text)
-            if old is None or old[4] != shown[4]:
-                item.setText(2, f"{node.progress_time:.1f} s")
-            if old is None or old[5] != node.message:
-                item.setText(3, node.message)
-                item.setToolTip(3, node.message)
+            if nid in t.shown and not viewport.intersects(self.visualItemRect(item)):
+                t.pending[nid] = (node, lost)        # drawn when it scrolls or expands into view
+                continue
+            self._paint_node(t, nid, item, node, lost, shown)
         if fresh:
             t.item.setExpanded(True)
             self._expand_all(t.item)
+
+    def _paint_node(self, t, nid, item, node, lost, shown=None):
+        if shown is None:
+            shown = (node.label, node.processor, node.state, lost, round(node.progress_time, 1), node.message)
+        t.pending.pop(nid, None)
+        old = t.shown.get(nid)
+        t.shown[nid] = shown
+        if old is None or old[0] != node.label:
+            item.setText(0, node.label)
+            item.setToolTip(0, f"{node.type} · {node.label} · processor {node.processor or '(primitive)'} · id {node.id}")
+        if old is None or old[1] != node.processor:
+            item.setIcon(0, processor_icon(node.processor, node.parent_id == -1))
+        if old is None or old[2] != node.state or old[3] != lost:
+            fill, text = _colours(node.state, lost)
+            item.setText(1, "lost" if lost else state_name(node.state))
+            item.setBackground(1, fill)
+            item.setForeground(1, text)
+        if old is None or old[4] != shown[4]:
+            item.setText(2, f"{node.progress_time:.1f} s")
+        if old is None or old[5] != node.message:
+            item.setText(3, node.message)
+            item.setToolTip(3, node.message)
+
+    def _flush_visible(self, *_args):
+        """Draws the pending changes of the rows that came into view (scrolled, expanded, resized)."""
+        viewport = self.viewport().rect()
+        for t in self._tasks.values():
+            for nid, (node, lost) in list(t.pending.items()):
+                item = t.nodes.get(nid)
+                if item is None:
+                    t.pending.pop(nid, None)
+                elif viewport.intersects(self.visualItemRect(item)):
+                    self._paint_node(t, nid, item, node, lost)
+
+    def resizeEvent(self, event):  # noqa: N802 - Qt's name
+        super().resizeEvent(event)
+        self._flush_visible()
 
     def _update_task_row(self, t, task):
         root = task.root
@@ -162,7 +200,7 @@ class TaskTreeWidget(QTreeWidget):
         state = task_state_text(task, t.item.data(0, KEY_ROLE) in self._paused)
         fill, text = _colours(task.state, task.lost and not task.ended)
         if state == "Paused":
-            fill, text = QBrush(QColor("#d6e4f5")), QBrush(QColor("#1f3b66"))
+            fill, text = _PAUSED
         t.item.setText(1, state)
         t.item.setBackground(1, fill)
         t.item.setForeground(1, text)
@@ -178,6 +216,7 @@ class TaskTreeWidget(QTreeWidget):
         t.item.takeChildren()
         t.nodes = {}
         t.shown = {}
+        t.pending = {}
         for nid, node in task.nodes.items():
             if node.parent_id == -1:
                 continue                       # the root is the task's own row

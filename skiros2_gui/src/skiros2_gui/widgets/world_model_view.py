@@ -143,7 +143,7 @@ class WorldModelView(View):
         right.setStretchFactor(1, 2)
         split.setStretchFactor(0, 2)
         split.setStretchFactor(1, 3)
-        split.setSizes([480, 700])
+        split.setSizes([560, 700])
         self.split = split
         self.body.addWidget(split, 1)
         self._update_buttons()
@@ -190,8 +190,7 @@ class WorldModelView(View):
     def _show_selected(self):
         e = self.selected()
         self.properties.show_element(e, self._protected(e))
-        names = {eid: f"{element_text(x)} [{eid}]" if x.label and x.label != eid else eid
-                 for eid, x in self.elements.items()}
+        names = {eid: element_text(x) for eid, x in self.elements.items()}
         self.relations.show_relations(e, names)
         self._update_buttons()
 
