@@ -16,7 +16,12 @@ between two of its timeouts minus the period. Scenarios:
 
 CPU is this process's user + system time (the GUI and its rospy threads) over wall time, in % of one core.
 Targets: longest stall under 50 ms in every scenario, CPU under 25 % of a core with the tasks. The last line says
-whether they were met; the exit code is 1 when not.
+whether they were met; the exit code is 1 when not. Next to each stall, "ref stall" is the longest stall of a bare
+Qt event loop in its own process at the same time: what the machine's load alone costs.
+
+Debug aids: ``BENCH_GUI_TRACE=1`` prints, per scenario, the worst gap with the GUI thread's own CPU time in it, the
+garbage collector's pauses by generation and where the threads were while the loop was late;
+``BENCH_GUI_PROFILE=1`` profiles the GUI thread during the 20-task scenario.
 """
 
 from __future__ import annotations
@@ -85,6 +90,23 @@ class Probe:
         return max(0.0, (statistics.quantiles(self.gaps, n=100)[98] - self.period) * 1000.0)
 
 
+GC_PAUSES = {0: [], 1: [], 2: []}
+_gc_started = {}
+
+
+def _gc_callback(phase, info):
+    if phase == "start":
+        _gc_started["t"] = time.perf_counter()
+    elif "t" in _gc_started:
+        GC_PAUSES[info["generation"]].append(time.perf_counter() - _gc_started.pop("t"))
+
+
+def threading_ident():
+    import threading
+
+    return threading.get_ident()
+
+
 class StallTracer:
     """Debug aid (BENCH_GUI_TRACE=1): a thread that prints the GUI thread's stack while the probe is late."""
 
@@ -105,11 +127,14 @@ class StallTracer:
         while not self._stop.wait(0.01):
             last = self.probe._last
             if last is not None and time.perf_counter() - last > self.late:
-                frame = sys._current_frames().get(self.main)
-                if frame is not None:
-                    stack = self._tb.extract_stack(frame)[-6:]
-                    self.seen[" <- ".join(f"{os.path.basename(f.filename)}:{f.lineno}:{f.name}"
-                                          for f in reversed(stack))] += 1
+                for ident, frame in sys._current_frames().items():
+                    if ident == threading_ident():
+                        continue
+                    stack = self._tb.extract_stack(frame)[-4:]
+                    where = " <- ".join(f"{os.path.basename(f.filename)}:{f.lineno}:{f.name}" for f in reversed(stack))
+                    if "wait" in where or "select" in where or "sleep" in where:
+                        continue
+                    self.seen[("MAIN " if ident == self.main else "") + where] += 1
 
     def report(self):
         self._stop.set()
@@ -177,6 +202,10 @@ def run_scenario(app, probe, duration, action=None, every=0.2):
     actor.stop()
     ref = reference_stall(reference)
     if os.environ.get("BENCH_GUI_TRACE"):
+        print("gc pauses (ms, by generation):", {g: round(max(v) * 1000, 1) for g, v in GC_PAUSES.items() if v},
+              {g: len(v) for g, v in GC_PAUSES.items()})
+        for v in GC_PAUSES.values():
+            v.clear()
         gap, busy = probe.worst
         print(f"worst gap {gap * 1000:.1f} ms, GUI thread busy {busy * 1000:.1f} ms of it; load {os.getloadavg()[0]:.1f}")
     return probe.stall_ms(), probe.p99_ms(), cpu, ref, os.getloadavg()[0]
@@ -184,8 +213,6 @@ def run_scenario(app, probe, duration, action=None, every=0.2):
 
 def main(argv=None):
     args = parse_args(argv)
-    if os.environ.get("BENCH_GUI_SWITCH"):
-        sys.setswitchinterval(float(os.environ["BENCH_GUI_SWITCH"]))
     duration = 5.0 if args.quick else args.duration
     os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.gettempdir())
@@ -233,6 +260,9 @@ def main(argv=None):
         widget.resize(1280, 800)
         widget.show()
         skills, world = widget.skills, widget.world_model
+        import gc
+
+        gc.freeze()            # as the standalone host does once its window is open
 
         def settle(predicate, timeout):
             deadline = time.monotonic() + timeout
@@ -247,6 +277,10 @@ def main(argv=None):
             raise RuntimeError("the GUI did not connect to the world model and the skill manager")
         probe = Probe()
         tracer = StallTracer(probe) if os.environ.get("BENCH_GUI_TRACE") else None
+        if tracer is not None:
+            import gc
+
+            gc.callbacks.append(_gc_callback)
         results.append(("idle (connected, no task)",) + run_scenario(app, probe, duration))
 
         robot = skills.backend.layer.get_agent("/test_robot")

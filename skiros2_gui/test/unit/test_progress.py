@@ -30,7 +30,7 @@ def test_a_burst_is_merged_to_the_newest_state_with_the_whole_history():
     changed, _ = merger.take_changes()
     task = changed[("/r", 10)]
     assert task.ended and task.state == 1
-    assert [e.message for e in task.history[11]][-3:] == ["tick 99", "tick 100", "tick 101"]
+    assert [e.message for e in task.history_of(11)][-3:] == ["tick 99", "tick 100", "tick 101"]
     assert len(task.history[11]) == 101
     assert merger.take_changes() == ({}, set())
 

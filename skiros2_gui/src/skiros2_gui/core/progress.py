@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import threading
 import time
+import typing
 
 __all__ = ["NodeProgress", "ProgressMerger", "STATE_NAMES", "TaskProgress", "TaskUpdate", "state_name"]
 
@@ -25,9 +26,12 @@ def state_name(state):
     return STATE_NAMES.get(state, f"State{state}")
 
 
-@dataclasses.dataclass(slots=True)
-class NodeProgress:
-    """One node of a task tree at one moment (the fields of ``skiros2_msgs/SkillProgress``)."""
+class NodeProgress(typing.NamedTuple):
+    """One node of a task tree at one moment (the fields of ``skiros2_msgs/SkillProgress``).
+
+    A tuple of plain values: thousands are made per second and kept in histories and logs, and tuples of atomic
+    values are not tracked by Python's cyclic garbage collector (long collections would stall the GUI).
+    """
 
     robot: str
     task_id: int
@@ -42,7 +46,7 @@ class NodeProgress:
     progress_period: float
     progress_time: float
     message: str
-    params: dict | None = None   # key -> text of the values, when the manager sends them (debug on)
+    params: tuple | None = None   # the parameters' JSON texts, when the manager sends them (debug on)
 
     @property
     def state_name(self):
@@ -53,22 +57,24 @@ class NodeProgress:
                 and self.message == other.message)
 
     def to_dict(self):
-        return dataclasses.asdict(self)
+        return self._asdict()
 
     @classmethod
     def from_dict(cls, data, robot=None, task_id=None):
         """Rebuilds a node from :meth:`to_dict` (``robot``/``task_id`` fill in what a record leaves out)."""
-        fields = {f.name for f in dataclasses.fields(cls)}
-        values = {k: v for k, v in data.items() if k in fields}
+        values = {k: v for k, v in data.items() if k in cls._fields}
         if robot is not None:
             values.setdefault("robot", robot)
         if task_id is not None:
             values.setdefault("task_id", task_id)
+        if isinstance(values.get("params"), list):
+            values["params"] = tuple(values["params"])
         return cls(**values)
 
 
-@dataclasses.dataclass(slots=True)
-class HistoryEntry:
+class HistoryEntry(typing.NamedTuple):
+    """One change of a node (what :meth:`TaskProgress.history_of` gives)."""
+
     wall_time: float
     state: int
     progress_code: int
@@ -95,7 +101,8 @@ class TaskProgress:
     Attributes:
         robot, task_id: identify the task (task ids are per manager).
         nodes: node id -> NodeProgress, root first, parents before children.
-        history: node id -> [HistoryEntry], oldest first (at most ``history_limit``).
+        history: node id -> the node's changes, oldest first (at most ``history_limit``), as plain tuples; read
+            them with :meth:`history_of`.
         started, updated: wall times of the first and the last message.
         lost: True when the task's manager vanished (or went silent) before the task ended.
         revision: incremented at every change (views compare it to skip repaints).
@@ -142,6 +149,10 @@ class TaskProgress:
         names = ", ".join(n.label for n in children[:3]) + (", ..." if len(children) > 3 else "")
         return f"{root.label or 'task_%d' % self.task_id}: {names}" if names else root.label
 
+    def history_of(self, node_id):
+        """The change history of a node, oldest first: ``[HistoryEntry]``."""
+        return [HistoryEntry._make(e) for e in self.history.get(node_id, ())]
+
     def children(self, node_id):
         return [n for n in self.nodes.values() if n.parent_id == node_id]
 
@@ -168,7 +179,8 @@ class TaskProgress:
             if not n.same_progress(old):
                 changed.append(n)
                 entries = self.history.setdefault(n.id, [])
-                entries.append(HistoryEntry(wall_time, n.state, n.progress_code, n.progress_time, n.message))
+                # a plain tuple of plain values: the garbage collector stops tracking it (see NodeProgress)
+                entries.append((wall_time, n.state, n.progress_code, n.progress_time, n.message))
                 if len(entries) > self._limit:
                     del entries[: len(entries) - self._limit]
         self.lost = False
@@ -177,8 +189,7 @@ class TaskProgress:
 
     def copy(self):
         """A copy for a view: its own node map (the NodeProgress objects are never changed, only replaced); the
-        history is shared with the live task (the merger appends to it: read it with ``history.get(node_id)``,
-        do not iterate over the dict)."""
+        history is shared with the live task (the merger appends to it: read it with :meth:`history_of`)."""
         clone = TaskProgress(self.robot, self.task_id, self._limit)
         clone.nodes = dict(self.nodes)
         clone.history = self.history

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import base64
+import gc
 import os
 import signal
 import sys
@@ -261,6 +262,7 @@ def main(argv=None):
     start_ros_node(argv)
     window = HostWindow(descriptor, store, descriptors, args.args)
     window.show()
+    gc.freeze()   # what start-up made (Qt wrappers, modules) leaves the collector's full passes: shorter pauses
     print(f"skiros_gui: {descriptor.label or descriptor.class_name} open (settings: {store.path})", flush=True)
     signal.signal(signal.SIGINT, lambda *_: window.close())
     signal.signal(signal.SIGTERM, lambda *_: window.close())

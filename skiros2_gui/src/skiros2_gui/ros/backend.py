@@ -194,7 +194,8 @@ class Backend:
     def recent_log(self):
         """The newest progress records ``[(wall_time, NodeProgress)]`` (at most 20000), oldest first."""
         with self._log_lock:
-            return list(self._log)
+            records = list(self._log)
+        return [(wall, NodeProgress._make(fields)) for wall, fields in records]
 
     def notice(self, level, text):
         """A message for the user (shown in the status line of the views); from any thread."""
@@ -215,7 +216,7 @@ class Backend:
                 shown = min(new, LOG_LINES_PER_PUMP, len(self._log))
                 records = [self._log[-i] for i in range(shown, 0, -1)]
         if new > 0:
-            self._emit("log", (records, new))
+            self._emit("log", ([(wall, NodeProgress._make(fields)) for wall, fields in records], new))
         revision = self.scene.revision
         if revision != self._scene_revision:
             self._scene_revision = revision
@@ -423,7 +424,8 @@ class Backend:
         with self._log_lock:
             for u in updates:
                 for n in u.changed:
-                    self._log.append((u.wall_time, n))
+                    # plain tuples of plain values: untracked by the garbage collector (see NodeProgress)
+                    self._log.append((u.wall_time, tuple(n)))
                     self._log_seq += 1
         for u in updates:
             self.logbook.record(u, u.nodes)

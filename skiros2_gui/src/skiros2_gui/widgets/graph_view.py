@@ -66,6 +66,7 @@ class GraphView(QGraphicsView):
         self._ids = None
         self._user_zoomed = False
         self._placeholder = None
+        self.selected = None
         self._font = QFont(self.font())
         self._bold = QFont(self._font)
         self._bold.setBold(True)
@@ -98,6 +99,15 @@ class GraphView(QGraphicsView):
         else:
             for nid, box in self._boxes.items():
                 self._paint_box(box, task.nodes[nid])
+
+    def set_selected(self, node_id):
+        """Outlines the box of a node (None: none)."""
+        before, self.selected = self.selected, node_id
+        for nid in (before, node_id):
+            box = self._boxes.get(nid)
+            if box is not None and self.task is not None and nid in self.task.nodes:
+                box.shown = None
+                self._paint_box(box, self.task.nodes[nid])
 
     def toggle(self, node_id):
         """Collapses or expands the subtree of a node."""
@@ -208,7 +218,8 @@ class GraphView(QGraphicsView):
         fill, text = LOST_COLOURS if lost else STATE_COLOURS.get(node.state, STATE_COLOURS[4])
         if box.shown is None or box.shown[2:4] != shown[2:4]:
             box.frame.setBrush(QBrush(QColor(fill)))
-            box.frame.setPen(QPen(QColor(text).lighter(140), 1.2))
+            selected = node.id == self.selected
+            box.frame.setPen(QPen(QColor("#2f6fd0"), 3.0) if selected else QPen(QColor(text).lighter(140), 1.2))
             for item in (box.label, box.info, box.message, box.badge):
                 if item is not None:
                     item.setBrush(QBrush(QColor(text)))

@@ -91,6 +91,10 @@ class LogsView(View):
         self.save_logs.setToolTip("Write every task's progress to its own file in the folder (it can be replayed)")
         self.save_logs.toggled.connect(self._apply_folder)
         row.addWidget(self.save_logs)
+        self.counts = QLabel("", self)
+        self.counts.setStyleSheet("color:#707070;")
+        self.counts.setMinimumWidth(90)
+        row.addWidget(self.counts)
         self.body.addLayout(row)
 
         row = QHBoxLayout()
@@ -112,9 +116,6 @@ class LogsView(View):
         clear = QPushButton("Clear", self)
         clear.clicked.connect(self.clear)
         row.addWidget(clear)
-        self.counts = QLabel("", self)
-        self.counts.setStyleSheet("color:#707070;")
-        row.addWidget(self.counts)
         self.body.addLayout(row)
 
         split = QSplitter(Qt.Vertical, self)
@@ -194,7 +195,7 @@ class LogsView(View):
         inner.addWidget(self.replay_node)
         inner.setStretchFactor(0, 3)
         inner.setStretchFactor(1, 1)
-        inner.setSizes([330, 140])
+        inner.setSizes([350, 120])
         pl.addWidget(inner, 1)
         rl.addWidget(player, 4)
         files.setMaximumWidth(260)
@@ -386,6 +387,8 @@ class LogsView(View):
     def _replay_node_selected(self, key, node_id):
         if self.replay is not None and key is not None:
             self.replay_node.show_node(self.replay.task, node_id)
+            root = self.replay.task.root
+            self.replay_graph.view.set_selected(root.id if node_id == -1 and root is not None else node_id)
 
     def _update_replay_controls(self):
         has = self.replay is not None and len(self.replay) > 0

@@ -67,7 +67,7 @@ class NodePanel(QWidget):
         self.title.setTextInteractionFlags(Qt.TextSelectableByMouse)
         layout.addWidget(self.title)
         split = QSplitter(Qt.Horizontal, self)
-        params_box = QGroupBox("Parameters", split)
+        params_box = self.params_box = QGroupBox("Parameters", split)
         pl = QVBoxLayout(params_box)
         self.params = _table(["Parameter", "Value", "Type"], params_box)
         pl.addWidget(self.params, 1)
@@ -92,15 +92,14 @@ class NodePanel(QWidget):
         if node is None:
             key = None
         else:
-            entries = task.history.get(node.id, [])
+            entries = task.history.get(node.id, ())
             key = (task.key, node.id, node.state, node.progress_code, node.message, node.params, len(entries),
-                   entries[-1].wall_time if entries else None)
+                   entries[-1][0] if entries else None)
         if key == self._shown:
             return
         self._shown = key
         if node is None:
             self.title.setText("Select a node of a task to see its parameters and progress.")
-            self.params.clearSpans()
             self.params.setRowCount(0)
             self.history.setRowCount(0)
             return
@@ -108,20 +107,15 @@ class NodePanel(QWidget):
         self.title.setText(f"<b>{node.label}</b> ({node.type}){processor} · node {node.id} of task {task.task_id} on "
                            f"{task.robot} · <b>{state_name(node.state)}</b>")
         rows = param_rows(node.params)
-        self.params.clearSpans()
-        if node.params is None:
-            self.params.setRowCount(1)
-            self.params.setSpan(0, 0, 1, 3)
-            hint = QTableWidgetItem("Turn on 'Show running parameters' to see the values the node works with.")
-            hint.setForeground(QBrush(QColor("#707070")))
-            self.params.setItem(0, 0, hint)
-        self.params.setRowCount(len(rows) if node.params is not None else 1)
+        self.params_box.setTitle("Parameters" if node.params is not None else
+                                 "Parameters (turn on 'Show running parameters')")
+        self.params.setRowCount(len(rows))
         for r, row in enumerate(rows):
             for c, text in enumerate(row):
                 item = QTableWidgetItem(text)
                 item.setToolTip(text)
                 self.params.setItem(r, c, item)
-        entries = task.history.get(node.id, [])
+        entries = task.history_of(node.id)
         self.history.setRowCount(len(entries))
         for r, e in enumerate(reversed(entries)):
             clock = time.strftime("%H:%M:%S", time.localtime(e.wall_time)) + f".{int(e.wall_time % 1 * 1000):03d}"

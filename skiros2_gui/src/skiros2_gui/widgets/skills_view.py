@@ -353,8 +353,11 @@ class SkillsView(View):
         self.backend.merger.clear_finished()
 
     def _on_node_selected(self, key, node_id):
-        self.node_panel.show_node(self.task_tree.task(key) if key is not None else None, node_id)
+        task = self.task_tree.task(key) if key is not None else None
+        self.node_panel.show_node(task, node_id)
         self._update_graph()
+        root = task.root if task is not None else None
+        self.graph.view.set_selected(root.id if node_id == -1 and root is not None else node_id)
         self._update_buttons()
 
     def _update_buttons(self):
