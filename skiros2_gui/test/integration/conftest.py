@@ -129,19 +129,33 @@ def backend_handle(qapp, ros_node):
     handle.close()
 
 
-@pytest.fixture
-def make_view(qtbot, backend_handle):
-    """``make_view(ViewClass)``: a view on the module's Backend, shown; shut down after the test."""
+def _view_factory(qtbot, handle):
     views = []
 
     def make(cls, **kwargs):
-        view = cls(handle=backend_handle, **kwargs)
+        view = cls(handle=handle, **kwargs) if handle is not None else cls(**kwargs)
         qtbot.addWidget(view)
         view.resize(1200, 760)
         view.show()
         views.append(view)
         return view
 
+    return make, views
+
+
+@pytest.fixture
+def make_view(qtbot, backend_handle):
+    """``make_view(ViewClass)``: a view on the module's Backend, shown; shut down after the test."""
+    make, views = _view_factory(qtbot, backend_handle)
+    yield make
+    for view in views:
+        view.shutdown()
+
+
+@pytest.fixture
+def fresh_view(qtbot, qapp, ros_node):
+    """``fresh_view(ViewClass)``: a view with its own Backend connection (made now, as a GUI opened now)."""
+    make, views = _view_factory(qtbot, None)
     yield make
     for view in views:
         view.shutdown()

@@ -20,29 +20,11 @@ def nodes(ros_node, gui, logs_dir, workspace):
             node.stop()
 
 
-@pytest.fixture
-def fresh(qtbot, qapp, ros_node):
-    """``fresh(ViewClass)``: a view with its own Backend connection (made now, as a GUI opened now)."""
-    views = []
-
-    def make(cls):
-        view = cls()
-        qtbot.addWidget(view)
-        view.resize(1100, 700)
-        view.show()
-        views.append(view)
-        return view
-
-    yield make
-    for view in views:
-        view.shutdown()
-
-
-def test_the_window_opens_before_the_world_model_and_says_what_it_waits_for(fresh, nodes, gui, qtbot):
+def test_the_window_opens_before_the_world_model_and_says_what_it_waits_for(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.main_widget import SkirosWidget
 
     assert not nodes["wm"].alive()
-    widget = fresh(SkirosWidget)
+    widget = fresh_view(SkirosWidget)
     wm_view = widget.world_model
     gui.wait_until(qtbot, lambda: "Waiting for the world model" in wm_view.banner.text(), 15, wm_view.banner.text())
     assert not wm_view.banner.isHidden()
@@ -52,11 +34,11 @@ def test_the_window_opens_before_the_world_model_and_says_what_it_waits_for(fres
     gui.wait_until(qtbot, lambda: wm_view.tree.item("skiros:Scene-0") is not None, 15, "no scene")
 
 
-def test_run_pressed_before_any_manager_is_known_says_so(fresh, nodes, gui, qtbot):
+def test_run_pressed_before_any_manager_is_known_says_so(fresh_view, nodes, gui, qtbot):
     # the original died with StopIteration (skiros2_pyrobosim_lib#9) or IndexError (#93)
     from skiros2_gui.widgets.skills_view import SkillsView
 
-    view = fresh(SkillsView)
+    view = fresh_view(SkillsView)
     for action in (view.run, view.tick_once, view.pause, view.stop):
         action()
     assert "No skill manager is running yet" in view.messages.history[0][2]
@@ -64,11 +46,11 @@ def test_run_pressed_before_any_manager_is_known_says_so(fresh, nodes, gui, qtbo
     assert not view.run_button.isEnabled() and not view.stop_button.isEnabled()
 
 
-def test_nothing_selected_with_a_manager_running_says_what_to_select(fresh, nodes, gui, qtbot):
+def test_nothing_selected_with_a_manager_running_says_what_to_select(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.skills_view import SkillsView
 
     nodes["robot"].start()
-    view = fresh(SkillsView)
+    view = fresh_view(SkillsView)
     gui.wait_until(qtbot, lambda: view.skill_tree.item("/test_robot", "gui_step") is not None, 20)
     view.run()
     assert view.messages.text() == "Select a skill first."
@@ -88,13 +70,13 @@ def start_running_task(label="gui_step"):
     return robot, tid
 
 
-def test_opening_while_a_task_runs_shows_the_task(fresh, nodes, gui, qtbot):
+def test_opening_while_a_task_runs_shows_the_task(fresh_view, nodes, gui, qtbot):
     # the original crashed (tasks[0] on a task it had not started)
     from skiros2_gui.widgets.skills_view import SkillsView
 
     robot, tid = start_running_task()
     try:
-        view = fresh(SkillsView)
+        view = fresh_view(SkillsView)
         key = ("/test_robot", tid)
         gui.wait_until(qtbot, lambda: view.task_tree.task(key) is not None, 20, "the running task is not shown")
         assert not view.task_tree.task(key).ended
@@ -105,10 +87,10 @@ def test_opening_while_a_task_runs_shows_the_task(fresh, nodes, gui, qtbot):
         robot.shutdown()
 
 
-def test_a_manager_vanishing_mid_task_marks_the_task_lost(fresh, nodes, gui, qtbot):
+def test_a_manager_vanishing_mid_task_marks_the_task_lost(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.skills_view import SkillsView
 
-    view = fresh(SkillsView)
+    view = fresh_view(SkillsView)
     gui.wait_until(qtbot, lambda: view.skill_tree.item("/test_robot", "gui_step") is not None, 20)
     view.skill_tree.select("/test_robot", "gui_step")
     view.run()
@@ -126,11 +108,11 @@ def test_a_manager_vanishing_mid_task_marks_the_task_lost(fresh, nodes, gui, qtb
     assert "No skill manager is running yet" in view.messages.text() or "Select a skill" in view.messages.text()
 
 
-def test_a_restarted_manager_is_used_again(fresh, nodes, gui, qtbot):
+def test_a_restarted_manager_is_used_again(fresh_view, nodes, gui, qtbot):
     # the original kept the old manager's task list and crashed (#93)
     from skiros2_gui.widgets.skills_view import SkillsView
 
-    view = fresh(SkillsView)
+    view = fresh_view(SkillsView)
     if nodes["robot"].alive():
         nodes["robot"].kill()
         gui.wait_until(qtbot, lambda: view.skill_tree.item("/test_robot", "gui_step") is None, 15)
@@ -145,11 +127,11 @@ def test_a_restarted_manager_is_used_again(fresh, nodes, gui, qtbot):
     assert view.task_tree.task(key).state == 1
 
 
-def test_a_restarted_world_model_is_read_again(fresh, nodes, gui, qtbot):
+def test_a_restarted_world_model_is_read_again(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.world_model_view import WorldModelView
     from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 
-    view = fresh(WorldModelView)
+    view = fresh_view(WorldModelView)
     wmi = WorldModelInterface("failure_tests")
     e = Element("skiros:Product", "before_restart")
     e.addRelation("skiros:Scene-0", "skiros:contain", "-1")
@@ -167,7 +149,7 @@ def test_a_restarted_world_model_is_read_again(fresh, nodes, gui, qtbot):
     gui.wait_until(qtbot, lambda: view.tree.item(after.id) is not None, 15, "changes after the restart are not shown")
 
 
-def test_a_stopped_world_model_does_not_freeze_the_gui(fresh, nodes, gui, qtbot):
+def test_a_stopped_world_model_does_not_freeze_the_gui(fresh_view, nodes, gui, qtbot):
     # the original's Qt thread waited on the service: the window froze
     from python_qt_binding.QtCore import QTimer
 
@@ -179,7 +161,7 @@ def test_a_stopped_world_model_does_not_freeze_the_gui(fresh, nodes, gui, qtbot)
     e.setProperty("skiros:Weight", 1.0)
     e.addRelation("skiros:Scene-0", "skiros:contain", "-1")
     wmi.add_element(e)
-    view = fresh(WorldModelView)
+    view = fresh_view(WorldModelView)
     view.backend.wm_timeout = 1.5
     gui.wait_until(qtbot, lambda: view.tree.select(e.id), 20)
     ticks = []

@@ -441,32 +441,32 @@ class Backend:
             raise CommandError(f"The skill manager {manager} is not running (running: {known})")
         return agent
 
-    def start_skill(self, manager, holder, on_done=None, on_error=None, tick_once=False):
-        """Starts a skill (a SkillHolder) as a new task on ``manager`` (its owner); ``on_done(task_id)``."""
+    def _manager_call(self, manager, fn, what, on_done, on_error):
+        """Runs ``fn(agent)`` on the manager's lane; a task id below 0 is the manager's refusal."""
         def call():
-            agent = self._agent(manager)
-            tid = agent.tick_once(-1, [holder]) if tick_once else agent.execute(-1, [holder])
+            tid = fn(self._agent(manager))
             if tid < 0:
-                raise CommandError(f"{manager} refused to start {holder.name} (its log says why: a parameter value, "
-                                   "a missing skill)")
+                raise CommandError(f"{manager} refused {what} (its log says why: a parameter value, a missing "
+                                   "skill, a task that ended)")
             return tid
 
         return self.runner.submit(call, on_done, on_error, timeout=self.command_timeout, lane=manager,
-                                  what=f"starting {holder.name} on {manager}")
+                                  what=f"{what} on {manager}")
+
+    def start_skill(self, manager, holder, on_done=None, on_error=None, tick_once=False):
+        """Starts a skill (a SkillHolder) as a new task on ``manager`` (its owner); ``on_done(task_id)``."""
+        def start(agent):
+            return agent.tick_once(-1, [holder]) if tick_once else agent.execute(-1, [holder])
+
+        return self._manager_call(manager, start, f"starting {holder.name}", on_done, on_error)
 
     def task_command(self, manager, action, task_id, on_done=None, on_error=None):
         """``pause``, ``resume``, ``preempt`` or ``tick_once`` for one task of ``manager``."""
-        def call():
-            agent = self._agent(manager)
-            tid = {"pause": agent.pause_one, "preempt": agent.preempt_one,
-                   "resume": lambda i: agent.execute(i), "tick_once": lambda i: agent.tick_once(i)}[action](task_id)
-            if tid < 0:
-                raise CommandError(f"{manager} refused to {action.replace('_', ' ')} task {task_id} (it may have "
-                                   "ended)")
-            return tid
+        def command(agent):
+            return {"pause": agent.pause_one, "preempt": agent.preempt_one, "resume": agent.execute,
+                    "tick_once": agent.tick_once}[action](task_id)
 
-        return self.runner.submit(call, on_done, on_error, timeout=self.command_timeout, lane=manager,
-                                  what=f"{action.replace('_', ' ')} task {task_id} on {manager}")
+        return self._manager_call(manager, command, f"{action.replace('_', ' ')} task {task_id}", on_done, on_error)
 
     def set_debug(self, debug):
         """Parameters (blackboard values) in the progress of every manager, those found later included."""

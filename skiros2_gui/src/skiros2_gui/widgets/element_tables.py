@@ -8,10 +8,26 @@ from python_qt_binding.QtWidgets import QAbstractItemView, QHeaderView, QTableWi
 
 from skiros2_gui.core.values import format_values, parse_values, type_name
 
-__all__ = ["PropertiesTable", "RelationsTable"]
+__all__ = ["PropertiesTable", "RelationsTable", "configure_table"]
 
 KEY_ROLE = Qt.UserRole + 1
 _READ_ONLY = QColor("#6a6a6a")
+
+
+def configure_table(table, name, headers, modes, selection=QAbstractItemView.SingleSelection, rows=True):
+    """The common set-up of the GUI's tables: headers, no row numbers, one resize mode per column
+    (``"fit"`` or ``"stretch"``), the selection mode, whole-row selection and alternating colours."""
+    table.setObjectName(name)
+    table.setColumnCount(len(headers))
+    table.setHorizontalHeaderLabels(headers)
+    table.verticalHeader().hide()
+    table.setSelectionMode(selection)
+    if rows:
+        table.setSelectionBehavior(QAbstractItemView.SelectRows)
+        table.setAlternatingRowColors(True)
+    for c, mode in enumerate(modes):
+        table.horizontalHeader().setSectionResizeMode(
+            c, QHeaderView.Stretch if mode == "stretch" else QHeaderView.ResizeToContents)
 
 
 def _item(text, editable=False, tooltip=""):
@@ -34,15 +50,7 @@ class PropertiesTable(QTableWidget):
 
     def __init__(self, parent=None):
         super().__init__(0, 3, parent)
-        self.setObjectName("propertiesTable")
-        self.setHorizontalHeaderLabels(["Property", "Value", "Type"])
-        self.verticalHeader().hide()
-        self.setSelectionBehavior(QAbstractItemView.SelectRows)
-        self.setSelectionMode(QAbstractItemView.SingleSelection)
-        self.setAlternatingRowColors(True)
-        self.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
-        self.horizontalHeader().setSectionResizeMode(1, QHeaderView.Stretch)
-        self.horizontalHeader().setSectionResizeMode(2, QHeaderView.ResizeToContents)
+        configure_table(self, "propertiesTable", ["Property", "Value", "Type"], ("fit", "stretch", "fit"))
         self._rows = []   # (key, text, type name, editable, checkable, multi, data type, protected, bool value)
         self._element = None
         self._pending = None
@@ -154,16 +162,8 @@ class RelationsTable(QTableWidget):
 
     def __init__(self, parent=None):
         super().__init__(0, 3, parent)
-        self.setObjectName("relationsTable")
-        self.setHorizontalHeaderLabels(["Subject", "Relation", "Object"])
-        self.verticalHeader().hide()
-        self.setSelectionBehavior(QAbstractItemView.SelectRows)
-        self.setSelectionMode(QAbstractItemView.SingleSelection)
+        configure_table(self, "relationsTable", ["Subject", "Relation", "Object"], ("stretch", "fit", "stretch"))
         self.setEditTriggers(QAbstractItemView.NoEditTriggers)
-        self.setAlternatingRowColors(True)
-        self.horizontalHeader().setSectionResizeMode(0, QHeaderView.Stretch)
-        self.horizontalHeader().setSectionResizeMode(1, QHeaderView.ResizeToContents)
-        self.horizontalHeader().setSectionResizeMode(2, QHeaderView.Stretch)
         self._rows = []
 
     def show_relations(self, e, names=None):

@@ -36,7 +36,7 @@ from skiros2_gui.ros.backend import DEFAULT_LOG_FOLDER
 from .graph_view import GraphPanel
 from .node_panel import NodePanel
 from .task_tree import TaskTreeWidget
-from .view import View
+from .view import View, filter_box, media_buttons
 
 __all__ = ["LogsView"]
 
@@ -99,16 +99,12 @@ class LogsView(View):
 
         row = QHBoxLayout()
         row.addWidget(QLabel("Include", self))
-        self.include = QLineEdit(self)
-        self.include.setPlaceholderText("comma-separated words in the label, message or state")
+        self.include = filter_box(self, "comma-separated words in the label, message or state",
+                                  lambda _t: self._filters_changed())
         row.addWidget(self.include, 1)
         row.addWidget(QLabel("Exclude", self))
-        self.exclude = QLineEdit(self)
-        self.exclude.setPlaceholderText("comma-separated words")
+        self.exclude = filter_box(self, "comma-separated words", lambda _t: self._filters_changed())
         row.addWidget(self.exclude, 1)
-        for field in (self.include, self.exclude):
-            field.setClearButtonEnabled(True)
-            field.textChanged.connect(self._filters_changed)
         self.freeze = QCheckBox("Hold", self)
         self.freeze.setToolTip("Hold the view still (lines keep being recorded)")
         self.freeze.toggled.connect(lambda on: None if on else self._refilter())
@@ -157,23 +153,14 @@ class LogsView(View):
         self.replay_title = QLabel("Open a saved task log to replay it.", player)
         self.replay_title.setWordWrap(True)
         pl.addWidget(self.replay_title)
-        controls = QHBoxLayout()
-        style = self.style()
-        self.first_button = QPushButton(style.standardIcon(QStyle.SP_MediaSkipBackward), "", player)
-        self.back_button = QPushButton(style.standardIcon(QStyle.SP_MediaSeekBackward), "", player)
-        self.play_button = QPushButton(style.standardIcon(QStyle.SP_MediaPlay), "", player)
-        self.forward_button = QPushButton(style.standardIcon(QStyle.SP_MediaSeekForward), "", player)
-        self.last_button = QPushButton(style.standardIcon(QStyle.SP_MediaSkipForward), "", player)
-        tips = ("First update", "One update back", "Play at the recorded pace", "One update forward", "Last update")
-        for b, tip in zip((self.first_button, self.back_button, self.play_button, self.forward_button,
-                           self.last_button), tips, strict=True):
-            b.setToolTip(tip)
-            controls.addWidget(b)
-        self.first_button.clicked.connect(lambda: self.seek(0))
-        self.back_button.clicked.connect(self.step_back)
-        self.forward_button.clicked.connect(self.step_forward)
-        self.last_button.clicked.connect(lambda: self.seek(len(self.replay) - 1 if self.replay else 0))
-        self.play_button.clicked.connect(self.toggle_play)
+        (self.first_button, self.back_button, self.play_button, self.forward_button, self.last_button,
+         controls) = media_buttons(player, [
+            (QStyle.SP_MediaSkipBackward, "", "First update", lambda: self.seek(0)),
+            (QStyle.SP_MediaSeekBackward, "", "One update back", self.step_back),
+            (QStyle.SP_MediaPlay, "", "Play at the recorded pace", self.toggle_play),
+            (QStyle.SP_MediaSeekForward, "", "One update forward", self.step_forward),
+            (QStyle.SP_MediaSkipForward, "", "Last update",
+             lambda: self.seek(len(self.replay) - 1 if self.replay else 0))])
         self.slider = QSlider(Qt.Horizontal, player)
         self.slider.valueChanged.connect(self._slider_moved)
         controls.addWidget(self.slider, 1)

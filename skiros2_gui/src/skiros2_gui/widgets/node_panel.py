@@ -11,7 +11,6 @@ from python_qt_binding.QtGui import QBrush, QColor
 from python_qt_binding.QtWidgets import (
     QAbstractItemView,
     QGroupBox,
-    QHeaderView,
     QLabel,
     QSplitter,
     QTableWidget,
@@ -24,6 +23,8 @@ import skiros2_common.ros.utils as utils
 from skiros2_gui.core.graph import STATE_COLOURS
 from skiros2_gui.core.progress import state_name
 from skiros2_gui.core.values import format_values
+
+from .element_tables import configure_table
 
 __all__ = ["NodePanel", "param_rows"]
 
@@ -43,14 +44,8 @@ def param_rows(params):
 
 def _table(headers, parent):
     table = QTableWidget(0, len(headers), parent)
-    table.setHorizontalHeaderLabels(headers)
-    table.verticalHeader().hide()
+    configure_table(table, "", headers, ["fit"] * (len(headers) - 1) + ["stretch"])
     table.setEditTriggers(QAbstractItemView.NoEditTriggers)
-    table.setSelectionBehavior(QAbstractItemView.SelectRows)
-    table.setAlternatingRowColors(True)
-    table.horizontalHeader().setStretchLastSection(True)
-    for c in range(len(headers) - 1):
-        table.horizontalHeader().setSectionResizeMode(c, QHeaderView.ResizeToContents)
     return table
 
 

@@ -15,7 +15,6 @@ from python_qt_binding.QtWidgets import (
     QCheckBox,
     QComboBox,
     QHBoxLayout,
-    QHeaderView,
     QLineEdit,
     QTableWidget,
     QTableWidgetItem,
@@ -25,6 +24,8 @@ from python_qt_binding.QtWidgets import (
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.world_element import Element
 from skiros2_gui.core.values import format_values, parse_values, type_name
+
+from .element_tables import configure_table
 
 __all__ = ["ParamTable"]
 
@@ -60,13 +61,8 @@ class ParamTable(QTableWidget):
 
     def __init__(self, parent=None):
         super().__init__(0, 3, parent)
-        self.setObjectName("paramTable")
-        self.setHorizontalHeaderLabels(["Parameter", "Value", "Kind"])
-        self.verticalHeader().hide()
-        self.setSelectionMode(QAbstractItemView.NoSelection)
-        self.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
-        self.horizontalHeader().setSectionResizeMode(1, QHeaderView.Stretch)
-        self.horizontalHeader().setSectionResizeMode(2, QHeaderView.ResizeToContents)
+        configure_table(self, "paramTable", ["Parameter", "Value", "Kind"], ("fit", "stretch", "fit"),
+                        selection=QAbstractItemView.NoSelection, rows=False)
         self.holder = None
         self.advanced = False
         self._editors = {}        # key -> editor widget

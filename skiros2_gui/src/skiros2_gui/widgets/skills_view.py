@@ -16,7 +16,6 @@ from python_qt_binding.QtWidgets import (
     QGroupBox,
     QHBoxLayout,
     QLabel,
-    QLineEdit,
     QPushButton,
     QShortcut,
     QSplitter,
@@ -34,7 +33,7 @@ from .node_panel import NodePanel
 from .param_editor import ParamTable
 from .skill_tree import SkillTreeWidget
 from .task_tree import TaskTreeWidget
-from .view import View
+from .view import View, filter_box, media_buttons
 
 __all__ = ["SkillsView"]
 
@@ -67,10 +66,8 @@ class SkillsView(View):
         tree_box = QWidget(left)
         tl = QVBoxLayout(tree_box)
         tl.setContentsMargins(0, 0, 0, 0)
-        self.filter = QLineEdit(tree_box)
-        self.filter.setPlaceholderText("Filter skills (name, type, category, robot)")
-        self.filter.setClearButtonEnabled(True)
-        self.filter.textChanged.connect(lambda t: self.skill_tree.set_filter(t))
+        self.filter = filter_box(tree_box, "Filter skills (name, type, category, robot)",
+                                 lambda t: self.skill_tree.set_filter(t))
         tl.addWidget(self.filter)
         self.skill_tree = SkillTreeWidget(tree_box)
         self.skill_tree.skill_selected.connect(self._on_skill_selected)
@@ -94,21 +91,17 @@ class SkillsView(View):
         self.params_hint.setStyleSheet("color:#707070;")
         self.params_hint.setWordWrap(True)
         sl.addWidget(self.params_hint)
-        buttons = QHBoxLayout()
-        style = self.style()
-        self.run_button = QPushButton(style.standardIcon(QStyle.SP_MediaPlay), "Run", skill_box)
-        self.tick_button = QPushButton(style.standardIcon(QStyle.SP_MediaSkipForward), "Tick once", skill_box)
-        self.pause_button = QPushButton(style.standardIcon(QStyle.SP_MediaPause), "Pause", skill_box)
-        self.stop_button = QPushButton(style.standardIcon(QStyle.SP_MediaStop), "Stop", skill_box)
         tips = {"run": "Start the selected skill as a new task on its robot",
                 "tick": "One tick of the selected task (it stays paused); with no task selected, start the skill "
                         "paused after its first tick",
                 "pause": "Pause or resume the selected task", "stop": "Stop (preempt) the selected task"}
-        for name, button, slot in (("run", self.run_button, self.run), ("tick", self.tick_button, self.tick_once),
-                                   ("pause", self.pause_button, self.pause), ("stop", self.stop_button, self.stop)):
-            button.setToolTip(f"{tips[name]} ({' or '.join(SHORTCUTS[name])})")
-            button.clicked.connect(slot)
-            buttons.addWidget(button)
+        specs = [(QStyle.SP_MediaPlay, "Run", "run", self.run), (QStyle.SP_MediaSkipForward, "Tick once", "tick",
+                                                                self.tick_once),
+                 (QStyle.SP_MediaPause, "Pause", "pause", self.pause), (QStyle.SP_MediaStop, "Stop", "stop", self.stop)]
+        *made, buttons = media_buttons(skill_box, [(icon, text, f"{tips[name]} ({' or '.join(SHORTCUTS[name])})", slot)
+                                                   for icon, text, name, slot in specs])
+        self.run_button, self.tick_button, self.pause_button, self.stop_button = made
+        for _icon, _text, name, slot in specs:
             for keys in SHORTCUTS[name]:
                 shortcut = QShortcut(QKeySequence(keys), self, context=Qt.WidgetWithChildrenShortcut)
                 shortcut.activated.connect(slot)
@@ -315,10 +308,15 @@ class SkillsView(View):
             return
         self._task_command(key, "tick_once", lambda _tid: self.task_tree.set_paused(key, True))
 
-    def pause(self):
+    def _task_or_say(self, verb):
         key = self._target_task()
         if key is None:
-            self.notify("error", "Select a task to pause or resume (or start one with Run).")
+            self.notify("error", f"Select a task to {verb} (or start one with Run).")
+        return key
+
+    def pause(self):
+        key = self._task_or_say("pause or resume")
+        if key is None:
             return
         if self.task_tree.is_paused(key):
             self._task_command(key, "resume", lambda _tid: self.task_tree.set_paused(key, False))
@@ -326,9 +324,8 @@ class SkillsView(View):
             self._task_command(key, "pause", lambda _tid: self.task_tree.set_paused(key, True))
 
     def stop(self):
-        key = self._target_task()
+        key = self._task_or_say("stop")
         if key is None:
-            self.notify("error", "Select a task to stop (or start one with Run).")
             return
         self._task_command(key, "preempt", lambda _tid: self.task_tree.set_paused(key, False))
 

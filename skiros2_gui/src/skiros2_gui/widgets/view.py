@@ -2,12 +2,52 @@
 
 from __future__ import annotations
 
-from python_qt_binding.QtWidgets import QVBoxLayout, QWidget
+from python_qt_binding.QtWidgets import QHBoxLayout, QLineEdit, QPushButton, QToolButton, QVBoxLayout, QWidget
 
 from .bridge import BackendHandle
 from .status import MessageLine, StatusBanner
 
-__all__ = ["View"]
+__all__ = ["View", "add_remove_buttons", "filter_box", "media_buttons"]
+
+
+def filter_box(parent, placeholder, on_change):
+    """A line edit for filter words, with a clear button; ``on_change(text)`` as it changes."""
+    box = QLineEdit(parent)
+    box.setPlaceholderText(placeholder)
+    box.setClearButtonEnabled(True)
+    box.textChanged.connect(on_change)
+    return box
+
+
+def add_remove_buttons(parent, layout, add, remove, stretch=True):
+    """``+`` and ``−`` tool buttons appended to ``layout``: ``add``/``remove`` are ``(tooltip, slot)``."""
+    if stretch:
+        layout.addStretch(1)
+    buttons = []
+    for text, (tip, slot) in (("+", add), ("\u2212", remove)):
+        b = QToolButton(parent)
+        b.setText(text)
+        b.setToolTip(tip)
+        b.setMinimumWidth(28)
+        b.clicked.connect(slot)
+        layout.addWidget(b)
+        buttons.append(b)
+    return buttons
+
+
+def media_buttons(parent, specs):
+    """Push buttons with the style's media icons: ``specs`` = [(QStyle icon, text, tooltip, slot)]; a row layout
+    holding them is the last item returned."""
+    row = QHBoxLayout()
+    out = []
+    for icon, text, tip, slot in specs:
+        b = QPushButton(parent.style().standardIcon(icon), text, parent)
+        b.setToolTip(tip)
+        b.clicked.connect(slot)
+        row.addWidget(b)
+        out.append(b)
+    return out + [row]
+
 
 
 class View(QWidget):

@@ -52,6 +52,16 @@ class _AsyncDialog(QDialog):
     def _closed(self, _result):
         self._open = False
 
+    def _accept(self):
+        """OK: accepted only when ``result_values()`` reads; else its reason is shown."""
+        try:
+            self.result_values()
+        except ValueError as exc:
+            self.status.setStyleSheet("color:#a0201a;")
+            self.status.setText(str(exc))
+            return
+        self.accept()
+
     def ask(self, fn, on_done, what):
         def done(result):
             if self._open:
@@ -276,15 +286,6 @@ class AddPropertyDialog(_AsyncDialog):
             raise ValueError(f"{key} exists already: edit it in the table")
         return key, parse_values(self.value.text(), TYPES[self.type.currentText()], self.multi.isChecked())
 
-    def _accept(self):
-        try:
-            self.result_values()
-        except ValueError as exc:
-            self.status.setStyleSheet("color:#a0201a;")
-            self.status.setText(str(exc))
-            return
-        self.accept()
-
 
 class AddRelationDialog(_AsyncDialog):
     """A relation between two scene elements (the selected one preselected as subject).
@@ -341,15 +342,6 @@ class AddRelationDialog(_AsyncDialog):
         if s == o:
             raise ValueError("subject and object are the same element")
         return s, p, o
-
-    def _accept(self):
-        try:
-            self.result_values()
-        except ValueError as exc:
-            self.status.setStyleSheet("color:#a0201a;")
-            self.status.setText(str(exc))
-            return
-        self.accept()
 
 
 def exec_dialog(dialog):

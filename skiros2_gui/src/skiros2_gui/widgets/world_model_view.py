@@ -18,7 +18,6 @@ from python_qt_binding.QtWidgets import (
     QMessageBox,
     QPushButton,
     QSplitter,
-    QToolButton,
     QVBoxLayout,
     QWidget,
 )
@@ -30,22 +29,13 @@ from skiros2_gui.core.settings import read_json, read_str
 
 from .element_tables import PropertiesTable, RelationsTable
 from .scene_tree import SceneTreeWidget, element_text
-from .view import View
+from .view import View, add_remove_buttons, filter_box
 from .wm_dialogs import AddElementDialog, AddPropertyDialog, AddRelationDialog
 
 __all__ = ["WorldModelView"]
 
 DEFAULT_SCENE_FILE = "scene.turtle"
 PROTECTED_RELATIONS = {"skiros:hasSkill": "the skill manager registers its skills: stop the manager to remove them"}
-
-
-def _small_button(text, tip, parent):
-    b = QToolButton(parent)
-    b.setText(text)
-    b.setToolTip(tip)
-    b.setAutoRaise(False)
-    b.setMinimumWidth(28)
-    return b
 
 
 class WorldModelView(View):
@@ -91,17 +81,11 @@ class WorldModelView(View):
         left_layout = QVBoxLayout(left)
         left_layout.setContentsMargins(0, 0, 0, 0)
         tools = QHBoxLayout()
-        self.filter = QLineEdit(left)
-        self.filter.setPlaceholderText("Filter elements (label, type, id)")
-        self.filter.setClearButtonEnabled(True)
-        self.filter.textChanged.connect(lambda t: self.tree.set_filter(t))
+        self.filter = filter_box(left, "Filter elements (label, type, id)", lambda t: self.tree.set_filter(t))
         tools.addWidget(self.filter, 1)
-        self.add_button = _small_button("+", "Add an element in the selected one", left)
-        self.add_button.clicked.connect(self.add_element)
-        self.remove_button = _small_button("\u2212", "Remove the selected element and what it contains", left)
-        self.remove_button.clicked.connect(self.remove_element)
-        tools.addWidget(self.add_button)
-        tools.addWidget(self.remove_button)
+        self.add_button, self.remove_button = add_remove_buttons(
+            left, tools, ("Add an element in the selected one", self.add_element),
+            ("Remove the selected element and what it contains", self.remove_element), stretch=False)
         left_layout.addLayout(tools)
         self.tree = SceneTreeWidget(left)
         self.tree.element_selected.connect(self._on_selected)
@@ -118,26 +102,18 @@ class WorldModelView(View):
         self.properties.invalid.connect(lambda text: self.notify("error", text))
         props_layout.addWidget(self.properties, 1)
         prop_tools = QHBoxLayout()
-        prop_tools.addStretch(1)
-        self.add_property_button = _small_button("+", "Add a property", props_box)
-        self.add_property_button.clicked.connect(self.add_property)
-        self.remove_property_button = _small_button("\u2212", "Remove the selected property", props_box)
-        self.remove_property_button.clicked.connect(self.remove_property)
-        prop_tools.addWidget(self.add_property_button)
-        prop_tools.addWidget(self.remove_property_button)
+        self.add_property_button, self.remove_property_button = add_remove_buttons(
+            props_box, prop_tools, ("Add a property", self.add_property),
+            ("Remove the selected property", self.remove_property))
         props_layout.addLayout(prop_tools)
         rel_box = QGroupBox("Relations", right)
         rel_layout = QVBoxLayout(rel_box)
         self.relations = RelationsTable(rel_box)
         rel_layout.addWidget(self.relations, 1)
         rel_tools = QHBoxLayout()
-        rel_tools.addStretch(1)
-        self.add_relation_button = _small_button("+", "Add a relation", rel_box)
-        self.add_relation_button.clicked.connect(self.add_relation)
-        self.remove_relation_button = _small_button("\u2212", "Remove the selected relation", rel_box)
-        self.remove_relation_button.clicked.connect(self.remove_relation)
-        rel_tools.addWidget(self.add_relation_button)
-        rel_tools.addWidget(self.remove_relation_button)
+        self.add_relation_button, self.remove_relation_button = add_remove_buttons(
+            rel_box, rel_tools, ("Add a relation", self.add_relation),
+            ("Remove the selected relation", self.remove_relation))
         rel_layout.addLayout(rel_tools)
         right.setStretchFactor(0, 3)
         right.setStretchFactor(1, 2)
