@@ -80,6 +80,28 @@ class Node:
             self.proc = None
 
 
+def start_all(nodes):
+    """Starts nodes at the same time (they boot in parallel, as under roslaunch); raises the first failure."""
+    import threading
+
+    errors = []
+
+    def start(node):
+        try:
+            node.start()
+        except Exception as exc:  # noqa: BLE001 - raised below, in the caller's thread
+            errors.append(exc)
+
+    threads = [threading.Thread(target=start, args=(n,)) for n in nodes]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
+    return nodes
+
+
 def world_model_node(master, log_dir, workspace):
     with open(os.path.join(workspace, "gui_second_robot.ttl"), "w") as f:
         f.write(SECOND_ROBOT_TTL)
@@ -179,4 +201,5 @@ def wait_until(qtbot, predicate, timeout=15.0, message=""):
 def gui():
     """Helpers of this folder (test modules cannot import conftest under --import-mode=importlib)."""
     return types.SimpleNamespace(wait_until=wait_until, world_model_node=world_model_node,
-                                 skill_manager_node=skill_manager_node, Node=Node, LIB=LIB, SKILLS=SKILLS)
+                                 skill_manager_node=skill_manager_node, start_all=start_all, Node=Node, LIB=LIB,
+                                 SKILLS=SKILLS)

@@ -6,7 +6,6 @@ else to the test's temporary folder. The test checks that each picture shows con
 """
 
 import os
-import threading
 
 import pytest
 
@@ -18,14 +17,11 @@ ROBOTS = ("/test_robot", "/second_robot")
 @pytest.fixture(scope="module")
 def managers(wm_node, gui, ros_node, logs_dir):
     nodes = [gui.skill_manager_node(ros_node, logs_dir, name.strip("/")) for name in ROBOTS]
-    threads = [threading.Thread(target=n.start) for n in nodes]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    yield nodes
-    for n in nodes:
-        n.stop()
+    try:
+        yield gui.start_all(nodes)
+    finally:
+        for n in nodes:
+            n.stop()
 
 
 def place(wmi, etype, label, parent, xyz, size=(0.3, 0.3, 0.2), **props):

@@ -3,8 +3,6 @@ by type, Run to success with the exact values, Stop, Pause/Resume, Tick once, se
 commands (the original sent every command to the first manager), shortcuts only inside the tab, a burst of
 progress merged without loss, running parameters."""
 
-import threading
-
 import pytest
 from python_qt_binding.QtCore import Qt
 
@@ -15,25 +13,11 @@ ROBOTS = ("/test_robot", "/second_robot")
 
 @pytest.fixture(scope="module")
 def managers(wm_node, gui, ros_node, logs_dir):
-    nodes = {name: gui.skill_manager_node(ros_node, logs_dir, name.strip("/")) for name in ROBOTS}
-    errors = []
-
-    def start(node):
-        try:
-            node.start()
-        except Exception as exc:  # reported below
-            errors.append(exc)
-
-    threads = [threading.Thread(target=start, args=(n,)) for n in nodes.values()]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    nodes = [gui.skill_manager_node(ros_node, logs_dir, name.strip("/")) for name in ROBOTS]
     try:
-        assert not errors, errors
-        yield nodes
+        yield gui.start_all(nodes)
     finally:
-        for n in nodes.values():
+        for n in nodes:
             n.stop()
 
 

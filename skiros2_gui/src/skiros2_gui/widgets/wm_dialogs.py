@@ -52,6 +52,25 @@ class _AsyncDialog(QDialog):
     def _closed(self, _result):
         self._open = False
 
+    def _begin(self, title, width, header=None):
+        """Title, width, the header line; returns (the dialog's layout, a form layout for the fields)."""
+        self.setWindowTitle(title)
+        self.setMinimumWidth(width)
+        layout = QVBoxLayout(self)
+        if header:
+            layout.addWidget(QLabel(header, self))
+        return layout, QFormLayout()
+
+    def _finish(self, layout, form, accept):
+        """Adds the form, the status line and OK/Cancel (OK calls ``accept``); returns the button box."""
+        layout.addLayout(form)
+        layout.addWidget(self.status)
+        buttons = QDialogButtonBox(QDialogButtonBox.Ok | QDialogButtonBox.Cancel, self)
+        buttons.accepted.connect(accept)
+        buttons.rejected.connect(self.reject)
+        layout.addWidget(buttons)
+        return buttons
+
     def _accept(self):
         """OK: accepted only when ``result_values()`` reads; else its reason is shown."""
         try:
@@ -84,12 +103,9 @@ class AddElementDialog(_AsyncDialog):
 
     def __init__(self, backend, parent_element, parent=None):
         super().__init__(backend, parent)
-        self.setWindowTitle("Add element")
-        self.setMinimumWidth(460)
         self.parent_element = parent_element
-        layout = QVBoxLayout(self)
-        layout.addWidget(QLabel(f"New element in <b>{element_text(parent_element)}</b> ({parent_element.id})", self))
-        form = QFormLayout()
+        layout, form = self._begin("Add element", 460,
+                                   f"New element in <b>{element_text(parent_element)}</b> ({parent_element.id})")
         self.relation = QComboBox(self)
         self.relation.addItems(SPATIAL_RELATIONS)
         form.addRow("Relation from the parent", self.relation)
@@ -103,12 +119,7 @@ class AddElementDialog(_AsyncDialog):
         self.label = QLineEdit(self)
         self.label.setPlaceholderText("a label (optional)")
         form.addRow("Label", self.label)
-        layout.addLayout(form)
-        layout.addWidget(self.status)
-        self.buttons = QDialogButtonBox(QDialogButtonBox.Ok | QDialogButtonBox.Cancel, self)
-        self.buttons.accepted.connect(self.accept)
-        self.buttons.rejected.connect(self.reject)
-        layout.addWidget(self.buttons)
+        self.buttons = self._finish(layout, form, self.accept)
         self._combos = []
         self._type = ""
         self._update_ok()
@@ -226,12 +237,8 @@ class AddPropertyDialog(_AsyncDialog):
 
     def __init__(self, backend, element, parent=None):
         super().__init__(backend, parent)
-        self.setWindowTitle("Add property")
-        self.setMinimumWidth(440)
         self.element = element
-        layout = QVBoxLayout(self)
-        layout.addWidget(QLabel(f"Property of <b>{element_text(element)}</b> ({element.id})", self))
-        form = QFormLayout()
+        layout, form = self._begin("Add property", 440, f"Property of <b>{element_text(element)}</b> ({element.id})")
         self.key = QComboBox(self)
         self.key.setEditable(True)
         self.key.setInsertPolicy(QComboBox.NoInsert)
@@ -244,12 +251,7 @@ class AddPropertyDialog(_AsyncDialog):
         form.addRow("Value", self.value)
         self.multi = QCheckBox("several values (a JSON list)", self)
         form.addRow("", self.multi)
-        layout.addLayout(form)
-        layout.addWidget(self.status)
-        buttons = QDialogButtonBox(QDialogButtonBox.Ok | QDialogButtonBox.Cancel, self)
-        buttons.accepted.connect(self._accept)
-        buttons.rejected.connect(self.reject)
-        layout.addWidget(buttons)
+        self._finish(layout, form, self._accept)
         if AddPropertyDialog._known is None:
             self.ask(lambda w: sorted(w.query_ontology("SELECT DISTINCT ?p WHERE { ?p rdf:type owl:DatatypeProperty . }")),
                      self._fill_keys, "the ontology's properties")
@@ -297,10 +299,7 @@ class AddRelationDialog(_AsyncDialog):
 
     def __init__(self, backend, element, elements, parent=None):
         super().__init__(backend, parent)
-        self.setWindowTitle("Add relation")
-        self.setMinimumWidth(480)
-        layout = QVBoxLayout(self)
-        form = QFormLayout()
+        layout, form = self._begin("Add relation", 480)
         self.subject = QComboBox(self)
         self.predicate = QComboBox(self)
         self.predicate.setEditable(True)
@@ -315,12 +314,7 @@ class AddRelationDialog(_AsyncDialog):
         form.addRow("Subject", self.subject)
         form.addRow("Relation", self.predicate)
         form.addRow("Object", self.object)
-        layout.addLayout(form)
-        layout.addWidget(self.status)
-        buttons = QDialogButtonBox(QDialogButtonBox.Ok | QDialogButtonBox.Cancel, self)
-        buttons.accepted.connect(self._accept)
-        buttons.rejected.connect(self.reject)
-        layout.addWidget(buttons)
+        self._finish(layout, form, self._accept)
         self.predicate.addItems(list(SPATIAL_RELATIONS))
         if AddRelationDialog._known is None:
             self.ask(lambda w: sorted(w.query_ontology("SELECT DISTINCT ?p WHERE { ?p rdf:type owl:ObjectProperty . }")),

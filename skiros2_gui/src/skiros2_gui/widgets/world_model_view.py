@@ -203,23 +203,28 @@ class WorldModelView(View):
         return e
 
     # --- edits ------------------------------------------------------------------------------------------
+    def _change_properties(self, eid, change, done, failed):
+        """Reads the element from the world model, ``change(element)``, writes its label and properties back."""
+        def call(wmi):
+            current = wmi.get_element(eid)
+            change(current)
+            wmi.update_element_properties(current)
+
+        self.backend.wm_call(call, lambda _r: self.notify("ok", f"{eid}: {done}"), self.call_failed(failed),
+                             what=f"updating {eid}")
+
     def _property_edited(self, key, value):
         e = self.selected()
         if e is None:
             return
-        eid = e.id
 
-        def update(wmi):
-            current = wmi.get_element(eid)
+        def change(current):
             if key == "label":
                 current.label = value
             else:
-                current.setProperty(key, value, force_convertion=False)
-            wmi.update_element_properties(current)
-            return key
+                current.setProperty(key, value)
 
-        self.backend.wm_call(update, lambda k: self.notify("ok", f"{eid}: {k} updated"),
-                             self.call_failed(f"Updating {key} of {eid}"), what=f"updating {eid}")
+        self._change_properties(e.id, change, f"{key} updated", f"Updating {key} of {e.id}")
 
     def add_element(self):
         parent = self._need_selection("add an element in it")
@@ -289,16 +294,8 @@ class WorldModelView(View):
             self.notify("error", f"{key} is managed by a reasoner of {e.id}: it would come back; edit its value "
                                  "instead.")
             return
-        eid = e.id
-
-        def remove(wmi):
-            current = wmi.get_element(eid)
-            current.removeProperty(key)
-            wmi.update_element_properties(current)
-            return key
-
-        self.backend.wm_call(remove, lambda k: self.notify("ok", f"{eid}: {k} removed"),
-                             self.call_failed(f"Removing {key} of {eid}"), what=f"updating {eid}")
+        self._change_properties(e.id, lambda current: current.removeProperty(key), f"{key} removed",
+                                f"Removing {key} of {e.id}")
 
     def add_relation(self):
         e = self._need_selection("add a relation to it")
