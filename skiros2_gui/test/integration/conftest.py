@@ -135,6 +135,17 @@ def wm_node(ros_node, logs_dir, workspace):
 
 
 @pytest.fixture(scope="module")
+def managers(wm_node, ros_node, logs_dir):
+    """Two robots' skill managers (/test_robot and /second_robot) with the test library, started together."""
+    nodes = [skill_manager_node(ros_node, logs_dir, name) for name in ("test_robot", "second_robot")]
+    try:
+        yield start_all(nodes)
+    finally:
+        for n in nodes:
+            n.stop()
+
+
+@pytest.fixture(scope="module")
 def wmi(wm_node):
     from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 

@@ -14,16 +14,6 @@ from skiros2_common.core.world_element import Element
 ROBOTS = ("/test_robot", "/second_robot")
 
 
-@pytest.fixture(scope="module")
-def managers(wm_node, gui, ros_node, logs_dir):
-    nodes = [gui.skill_manager_node(ros_node, logs_dir, name.strip("/")) for name in ROBOTS]
-    try:
-        yield gui.start_all(nodes)
-    finally:
-        for n in nodes:
-            n.stop()
-
-
 def place(wmi, etype, label, parent, xyz, size=(0.3, 0.3, 0.2), **props):
     e = Element(etype, label)
     e.setData(":Position", list(xyz))

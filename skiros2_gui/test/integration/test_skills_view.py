@@ -12,16 +12,6 @@ ROBOTS = ("/test_robot", "/second_robot")
 
 
 @pytest.fixture(scope="module")
-def managers(wm_node, gui, ros_node, logs_dir):
-    nodes = [gui.skill_manager_node(ros_node, logs_dir, name.strip("/")) for name in ROBOTS]
-    try:
-        yield gui.start_all(nodes)
-    finally:
-        for n in nodes:
-            n.stop()
-
-
-@pytest.fixture(scope="module")
 def products(wmi, managers):
     out = []
     for label in ("red_cube", "blue_cube"):
