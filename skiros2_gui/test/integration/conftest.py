@@ -195,7 +195,8 @@ def fresh_view(qtbot, qapp, ros_node):
 
 
 def wait_until(qtbot, predicate, timeout=15.0, message=""):
-    """Processes Qt events until ``predicate()`` is truthy (fails the test after ``timeout`` s)."""
+    """Processes Qt events until ``predicate()`` is truthy (fails the test after ``timeout`` s, saying ``message``,
+    or what ``message()`` returns then)."""
     import time
 
     deadline = time.monotonic() + timeout
@@ -204,7 +205,8 @@ def wait_until(qtbot, predicate, timeout=15.0, message=""):
         if value:
             return value
         if time.monotonic() > deadline:
-            raise AssertionError(f"waited {timeout:g} s: {message or 'condition not met'}")
+            text = message() if callable(message) else message
+            raise AssertionError(f"waited {timeout:g} s: {text or 'condition not met'}")
         qtbot.wait(20)
 
 

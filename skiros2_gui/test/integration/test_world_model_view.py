@@ -178,7 +178,7 @@ def test_add_and_remove_property_and_relation(view, wmi, gui, qtbot, scene):
     dialog.predicate.setEditText("skiros:partReference")
     dialog._accept()
     gui.wait_until(qtbot, lambda: (scene["outer"], "skiros:partReference", scene["unlabeled"])
-                   in view.relations.relations())
+                   in view.relations.relations(), 15, lambda: f"{view.messages.history[-3:]} {[(h.what, h.state) for h in view.backend.runner.pending()]}")
     row = view.relations.relations().index((scene["outer"], "skiros:partReference", scene["unlabeled"]))
     view.relations.selectRow(row)
     view.remove_relation_button.click()

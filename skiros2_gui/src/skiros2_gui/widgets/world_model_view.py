@@ -320,7 +320,7 @@ class WorldModelView(View):
     def _set_relation(self, s, p, o, value):
         def call(wmi):
             owner = Element().getAssociatedReasonerId(p)
-            if owner is not None:
+            if owner:
                 raise ValueError(f"{p} is computed by the reasoner {owner}, not stored: it cannot be "
                                  f"{'added' if value else 'removed'}")
             if not wmi.set_relation(s, p, o, value):
