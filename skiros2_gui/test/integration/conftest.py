@@ -146,6 +146,25 @@ def managers(wm_node, ros_node, logs_dir):
 
 
 @pytest.fixture(scope="module")
+def spatial_reasoner():
+    """The spatial reasoner registered in this process (``Element.setData(":Position", ...)``; the GUI's knowledge
+    of what it manages), whatever earlier tests of the process left in the registry; restored afterwards."""
+    from skiros2_common.core.world_element import reasoners
+    from skiros2_std_reasoners.aau_spatial_reasoner import AauSpatialReasoner
+
+    kinds = ("by_name", "by_data_code", "by_relation", "by_property")
+    saved = {k: dict(getattr(reasoners, k)) for k in kinds}
+    saved_loaded = reasoners.loaded
+    reasoners.ensure_loaded()
+    if "AauSpatialReasoner" not in reasoners.by_name:
+        reasoners.register(AauSpatialReasoner())
+    yield reasoners
+    for k, v in saved.items():
+        setattr(reasoners, k, v)
+    reasoners.loaded = saved_loaded
+
+
+@pytest.fixture(scope="module")
 def wmi(wm_node):
     from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 

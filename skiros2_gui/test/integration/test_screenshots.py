@@ -27,7 +27,7 @@ def place(wmi, etype, label, parent, xyz, size=(0.3, 0.3, 0.2), **props):
 
 
 @pytest.fixture(scope="module")
-def scene(wmi, managers):
+def scene(wmi, managers, spatial_reasoner):
     table = place(wmi, "skiros:Location", "work_table", "skiros:Scene-0", (1.0, 0.0, 0.0), (1.2, 0.8, 0.75))
     start = place(wmi, "skiros:LargeBox", "start_box", table, (0.2, 0.1, 0.8), ContainerState="Full")
     place(wmi, "skiros:Starter", "starter1", start, (0.0, 0.05, 0.05), (0.06, 0.06, 0.1), Weight=0.35)

@@ -8,7 +8,7 @@ from skiros2_common.core.world_element import Element
 
 
 @pytest.fixture(scope="module")
-def scene(wmi):
+def scene(wmi, spatial_reasoner):
     """Two boxes (one in the other), a product with typed properties."""
     outer = Element("skiros:LargeBox", "outer_box")
     outer.setData(":Position", [1.0, 0.5, 0.0])          # the spatial reasoner's properties (and a marker)

@@ -9,6 +9,8 @@ tree shows what the managers publish, merged to the screen's rate, for any numbe
 
 from __future__ import annotations
 
+import json
+
 from python_qt_binding.QtCore import Qt
 from python_qt_binding.QtGui import QKeySequence
 from python_qt_binding.QtWidgets import (
@@ -368,12 +370,12 @@ class SkillsView(View):
 
     # --- settings -------------------------------------------------------------------------------------
     def save_settings(self, settings):
-        settings.set_value("recent", self.recent.to_list())
-        settings.set_value("last_executed_skill", list(self.selected_skill()))
+        settings.set_value("recent", json.dumps(self.recent.to_list()))      # JSON text: rqt keeps INI files
+        settings.set_value("last_executed_skill", json.dumps(list(self.selected_skill())))
         settings.set_value("skill_info", self.advanced.isChecked())
         settings.set_value("debug_info", self.debug.isChecked())
-        settings.set_value("splitters", [[int(s) for s in w.sizes()] for w in
-                                         (self.split, self.left_split, self.right_split)])
+        settings.set_value("splitters", json.dumps([[int(s) for s in w.sizes()] for w in
+                                                    (self.split, self.left_split, self.right_split)]))
 
     def restore_settings(self, settings):
         self.recent = RecentSkills(read_json(settings, "recent", []) or [])

@@ -9,6 +9,8 @@ marker server, ``wm_markers``).
 
 from __future__ import annotations
 
+import json
+
 from python_qt_binding.QtCore import Qt
 from python_qt_binding.QtWidgets import (
     QGroupBox,
@@ -370,7 +372,7 @@ class WorldModelView(View):
     def save_settings(self, settings):
         settings.set_value("scene_name", self.scene_file.text())
         settings.set_value("filter", self.filter.text())
-        settings.set_value("splitter", [int(s) for s in self.split.sizes()])
+        settings.set_value("splitter", json.dumps([int(s) for s in self.split.sizes()]))   # JSON text for rqt's INI
         settings.set_value("selected", self.tree.selected_id())
 
     def restore_settings(self, settings):
