@@ -41,6 +41,7 @@ from std_msgs.msg import String
 import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 from skiros2_common.core import world_element
+from skiros2_common.ros.graph import TimeoutTransport
 from skiros2_gui.core.calls import CallRunner
 from skiros2_gui.core.log_format import TaskLogBook
 from skiros2_gui.core.progress import NodeProgress, ProgressMerger
@@ -61,22 +62,11 @@ class CommandError(Exception):
     """A command the GUI could not send (the message says why and what to do)."""
 
 
-class _TimeoutTransport(xmlrpc.client.Transport):
-    def __init__(self, timeout):
-        super().__init__()
-        self._timeout = timeout
-
-    def make_connection(self, host):
-        conn = super().make_connection(host)
-        conn.timeout = self._timeout
-        return conn
-
-
 def _service_exists(name, timeout=1.0):
     """True if the master knows the service and its server accepts a connection (a killed server stays registered
     with the master). Both with timeouts: the master may be down, the server stopped."""
     try:
-        proxy = xmlrpc.client.ServerProxy(rosgraph.get_master_uri(), transport=_TimeoutTransport(timeout))
+        proxy = xmlrpc.client.ServerProxy(rosgraph.get_master_uri(), transport=TimeoutTransport(timeout))
         code, _, uri = proxy.lookupService(rospy.get_name(), name)
         if code != 1:
             return False
@@ -93,7 +83,7 @@ def _service_exists(name, timeout=1.0):
 def master_online(timeout=1.0):
     """True if the ROS master answers (within ``timeout`` seconds)."""
     try:
-        proxy = xmlrpc.client.ServerProxy(rosgraph.get_master_uri(), transport=_TimeoutTransport(timeout))
+        proxy = xmlrpc.client.ServerProxy(rosgraph.get_master_uri(), transport=TimeoutTransport(timeout))
         code, _, _ = proxy.getPid("/skiros_gui")
         return code == 1
     except (OSError, xmlrpc.client.Error):

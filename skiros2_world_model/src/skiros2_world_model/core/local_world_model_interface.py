@@ -19,11 +19,9 @@ import threading
 
 from std_srvs.srv import SetBoolResponse
 
-import skiros2_common.tools.logger as log
-
 from .errors import WorldModelError
 from .ontology_client import register_own_file
-from .scene_cache import SceneCache
+from .scene_cache import MonitorHub
 from .world_model_abstract_interface import WmException
 from .world_model_client import WorldModelClient
 from .world_model_service import WorldModelConfig, WorldModelService
@@ -71,41 +69,13 @@ class _Call:
             raise WmException(f"{self.name}: {e}", service=self.name, server_message=str(e)) from None
 
 
-class _LocalHub:
-    """The monitor messages of one service: fed to a cache (optional) and to the interfaces' callbacks."""
+class _LocalHub(MonitorHub):
+    """The monitor messages of one service, taken from its publish hook."""
 
     def __init__(self, service):
-        self.cache = SceneCache()
-        self.cache_enabled = False
-        self._callbacks = {}
-        self._lock = threading.Lock()
+        super().__init__()
         self.cache.last_snapshot_id = service.snapshot_id
-        previous = service._publish_cb
-
-        def publish(msg):
-            if previous is not None:
-                previous(msg)
-            self.on_message(msg)
-
-        service._publish_cb = publish
-
-    def on_message(self, msg):
-        if self.cache_enabled:
-            self.cache.on_monitor(msg)
-        with self._lock:
-            callbacks = list(self._callbacks.values())
-        for cb in callbacks:
-            try:
-                cb(msg)
-            except Exception as e:  # noqa: BLE001 - a client's callback must not stop the others
-                log.error("LocalWorldModelInterface", f"monitor callback {cb} failed: {type(e).__name__}: {e}")
-
-    def set_callback(self, token, cb):
-        with self._lock:
-            if cb is None:
-                self._callbacks.pop(token, None)
-            else:
-                self._callbacks[token] = cb
+        service.add_monitor_listener(self.on_message)
 
 
 class LocalWorldModelInterface(WorldModelClient):

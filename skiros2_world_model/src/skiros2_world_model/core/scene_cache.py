@@ -12,10 +12,11 @@ import copy
 import threading
 
 import skiros2_common.ros.utils as utils
+import skiros2_common.tools.logger as log
 from skiros2_common.core.property import Property
 from skiros2_common.core.world_element import SELF, Element
 
-__all__ = ["SceneCache", "clone_element"]
+__all__ = ["MonitorHub", "SceneCache", "clone_element"]
 
 _NEVER = "\x00never"   # a snapshot id no message has: the cache takes nothing from the server until in step again
 
@@ -224,3 +225,35 @@ class SceneCache:
                 entry = self._elements.get(end)
                 if end != eid and entry is not None and triple in _relation_triples(entry, end):
                     self._elements.pop(end, None)
+
+
+class MonitorHub:
+    """Where a process's monitor messages go: the cache (when enabled), then the clients' callbacks, in order.
+
+    The transport feeds :meth:`on_message` (the ROS interface from its one ``wm/monitor`` subscription, the
+    in-process one from the service's publish hook)."""
+
+    def __init__(self):
+        self.cache = SceneCache()
+        self.cache_enabled = False
+        self._callbacks = {}
+        self._lock = threading.Lock()
+
+    def set_callback(self, token, cb):
+        """Call ``cb(msg)`` for every message from now on (``cb`` None: stop); ``token`` names the client."""
+        with self._lock:
+            if cb is None:
+                self._callbacks.pop(token, None)
+            else:
+                self._callbacks[token] = cb
+
+    def on_message(self, msg):
+        if self.cache_enabled:
+            self.cache.on_monitor(msg)
+        with self._lock:
+            callbacks = list(self._callbacks.values())
+        for cb in callbacks:
+            try:
+                cb(msg)
+            except Exception as e:  # noqa: BLE001 - a client's callback must not stop the others
+                log.error("WorldModelInterface", f"monitor callback {cb} failed: {e.__class__.__name__}: {e}")

@@ -155,6 +155,7 @@ class WorldModelService:
         self._load_lock = threading.Lock()
         self._snapshot_id = ""
         self._publish_cb = publish
+        self._monitor_listeners: list[Callable] = []
         self._now = now
         self._stop_requested = stop_requested
         self._mutex = AdvisoryLock(config.lock_lease, config.lock_wait, node_alive)
@@ -164,6 +165,10 @@ class WorldModelService:
     def snapshot_id(self) -> str:
         """The id of the last change of the scene (the monitor's snapshot chain)."""
         return self._snapshot_id
+
+    def add_monitor_listener(self, listener: Callable):
+        """Also call ``listener(WmMonitor message)`` for every change of the scene (after ``publish``)."""
+        self._monitor_listeners.append(listener)
 
     def lock_request(self, owner: str, take: bool) -> tuple[bool, str]:
         """The advisory lock (``/wm/lock``): take (or renew) it for ``owner``, or release it."""
@@ -330,9 +335,9 @@ class WorldModelService:
                              author=author, action=action, elements=element_msgs,
                              relation=[relation] if relation is not None else [])
         self._snapshot_id = new_id
-        if self._publish_cb is not None:
+        for publish in ([self._publish_cb] if self._publish_cb is not None else []) + self._monitor_listeners:
             try:
-                self._publish_cb(msg)
+                publish(msg)
             except Exception:
                 if not self._stopping():    # a change that was under way when shutdown closed the topic
                     raise

@@ -32,7 +32,7 @@ import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 import skiros2_msgs.srv as srvs
 from skiros2_common.core.world_element import Element
-from skiros2_world_model.core.scene_cache import SceneCache, clone_element
+from skiros2_world_model.core.scene_cache import MonitorHub, SceneCache, clone_element
 from skiros2_world_model.core.world_model_abstract_interface import WmException
 from skiros2_world_model.core.world_model_client import WorldModelClient
 from skiros2_world_model.ros.ontology_interface import OntologyInterface, register_own_file, wait_for_services
@@ -42,17 +42,14 @@ __all__ = ["Element", "SceneCache", "WmException", "WorldModelInterface", "clone
 register_own_file(__file__)
 
 
-class _MonitorHub:
-    """The one ``wm/monitor`` subscription of the process: feeds the cache, then the clients' callbacks."""
+class _MonitorHub(MonitorHub):
+    """The one ``wm/monitor`` subscription of the process (a process-wide hub)."""
 
     _instance = None
     _instance_lock = threading.Lock()
 
     def __init__(self):
-        self.cache = SceneCache()
-        self.cache_enabled = False
-        self._callbacks = {}
-        self._lock = threading.Lock()
+        super().__init__()
         self._subscriber = None
 
     @classmethod
@@ -65,29 +62,11 @@ class _MonitorHub:
     def subscribe(self):
         with self._lock:
             if self._subscriber is None:
-                self._subscriber = rospy.Subscriber("wm/monitor", msgs.WmMonitor, self._on_message, tcp_nodelay=True)
+                self._subscriber = rospy.Subscriber("wm/monitor", msgs.WmMonitor, self.on_message, tcp_nodelay=True)
 
     def enable_cache(self):
         self.cache_enabled = True
         self.subscribe()
-
-    def set_callback(self, token, cb):
-        with self._lock:
-            if cb is None:
-                self._callbacks.pop(token, None)
-            else:
-                self._callbacks[token] = cb
-
-    def _on_message(self, msg):
-        if self.cache_enabled:
-            self.cache.on_monitor(msg)
-        with self._lock:
-            callbacks = list(self._callbacks.values())
-        for cb in callbacks:
-            try:
-                cb(msg)
-            except Exception as e:  # noqa: BLE001 - a client's callback must not stop the others
-                log.error("WorldModelInterface", f"monitor callback {cb} failed: {e.__class__.__name__}: {e}")
 
 
 class WorldModelInterface(WorldModelClient, OntologyInterface):

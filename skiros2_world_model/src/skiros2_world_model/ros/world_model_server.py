@@ -25,6 +25,7 @@ from std_srvs.srv import SetBool, SetBoolResponse
 import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 import skiros2_msgs.srv as srvs
+from skiros2_common.ros.graph import TimeoutTransport
 from skiros2_world_model.core.journal import JournalError, journal_key
 from skiros2_world_model.core.ontology import OntologyError
 from skiros2_world_model.core.world_model import WorldModelError
@@ -139,7 +140,7 @@ class WorldModelServer:
             return seen[1]
         try:
             uri = rosgraph.Master(rospy.get_name()).lookupNode(name)
-            code, _, _ = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(0.5)).getPid(rospy.get_name())
+            code, _, _ = xmlrpc.client.ServerProxy(uri, transport=TimeoutTransport(0.5)).getPid(rospy.get_name())
             alive = code == 1
         except Exception:  # noqa: BLE001 - unknown, unreachable or dead: not alive
             alive = False
@@ -157,19 +158,6 @@ def _raising(handler):
         except WorldModelError as e:
             raise rospy.ServiceException(str(e)) from None
     return serve
-
-
-class _TimeoutTransport(xmlrpc.client.Transport):
-    """An XML-RPC transport whose connections time out (a dead node's port may accept and never answer)."""
-
-    def __init__(self, timeout):
-        super().__init__()
-        self._timeout = timeout
-
-    def make_connection(self, host):
-        conn = super().make_connection(host)
-        conn.timeout = self._timeout
-        return conn
 
 
 def main(started_at: float | None = None):

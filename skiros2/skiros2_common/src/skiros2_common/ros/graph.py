@@ -22,7 +22,10 @@ import rospy
 _XMLRPC_TIMEOUT = 2.0  # s: a node that does not answer its XML-RPC API within this is treated as "not yet"
 
 
-class _TimeoutTransport(xmlrpc.client.Transport):
+class TimeoutTransport(xmlrpc.client.Transport):
+    """An XML-RPC transport whose connections time out (a dead node's port may accept and never answer, a cut
+    link never answers): ``xmlrpc.client.ServerProxy(uri, transport=TimeoutTransport(0.5))``."""
+
     def __init__(self, timeout=_XMLRPC_TIMEOUT):
         super().__init__()
         self._timeout = timeout
@@ -55,7 +58,7 @@ def _xmlrpc_failure(exc, timeout):
 def _ask_node(uri, caller, timeout):
     """``(state, detail)`` of the node whose XML-RPC API is at ``uri``: ``ok``, ``refused`` or ``unreachable``."""
     try:
-        xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout)).getPid(caller)
+        xmlrpc.client.ServerProxy(uri, transport=TimeoutTransport(timeout)).getPid(caller)
     except xmlrpc.client.Error as exc:  # it answered, with an error: it is there
         return "ok", str(exc)
     except (OSError, http.client.HTTPException) as exc:
@@ -84,7 +87,7 @@ def node_reachability(node, timeout=_XMLRPC_TIMEOUT, uri=None):
             return Reachability("ok", uri, detail)
     master_uri = rosgraph.get_master_uri()
     try:
-        code, msg, found = xmlrpc.client.ServerProxy(master_uri, transport=_TimeoutTransport(timeout)).lookupNode(
+        code, msg, found = xmlrpc.client.ServerProxy(master_uri, transport=TimeoutTransport(timeout)).lookupNode(
             caller, node)
     except (OSError, http.client.HTTPException, xmlrpc.client.Error) as exc:
         no_master = f"the ROS master at {master_uri}: {_xmlrpc_failure(exc, timeout)[1]}"
@@ -110,7 +113,7 @@ def publisher_lists_subscriber(publisher_node, topic, subscriber=None):
     subscriber = subscriber or me
     try:
         uri = rosgraph.Master(me).lookupNode(publisher_node)
-        code, _, info = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport()).getBusInfo(me)
+        code, _, info = xmlrpc.client.ServerProxy(uri, transport=TimeoutTransport()).getBusInfo(me)
     except (OSError, rosgraph.MasterError, xmlrpc.client.Error):
         return False
     return code == 1 and any(c[2] == "o" and c[4] == topic and c[1] == subscriber for c in info)
