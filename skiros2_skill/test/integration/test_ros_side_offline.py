@@ -1,5 +1,5 @@
 """The ROS side without a ROS master: progress encoding (byte-identical to genpy), SkillHolder serialization,
-the SkillManager's task handling on the in-process world model, the CLI's value parsing."""
+the SkillManager (core) on the in-process world model, the CLI's value parsing."""
 
 import io
 import json
@@ -27,7 +27,7 @@ def local_wmi():
 @pytest.fixture
 def manager(local_wmi, monkeypatch):
     """A SkillManager on the in-process world model (a real one: skill classes and elements are registered)."""
-    from skiros2_skill.ros.skill_manager import SkillManager
+    from skiros2_skill.core.skill_manager import SkillManager
 
     sm = SkillManager("skiros", "skiros:test_robot", False, wmi=local_wmi, node_name="/test_robot", tick_rate=50)
     sm.load_skills("skiros2_skill_ros_test_lib")
@@ -110,11 +110,19 @@ def test_skill_holder_json_and_message_round_trip():
         deserialize_skill({"type": "x"})
 
 
-def test_camelize():
-    from skiros2_skill.ros.skill_manager import camelize
+def test_the_node_module_keeps_the_names_libraries_import():
+    import skiros2_skill.ros.skill_manager as ros_manager
+    import skiros2_skill.ros.utils as ros_utils
+    from skiros2_common.core.utils import camelize
+    from skiros2_skill.core import skill_holder, skill_manager, ticker
 
-    assert camelize("skiros2_std_skills") == "Skiros2StdSkills"
-    assert camelize("utility_primitives") == "UtilityPrimitives"
+    assert ros_manager.camelize is camelize and camelize("skiros2_std_skills") == "Skiros2StdSkills"
+    assert ros_manager.CommandError is skill_manager.CommandError
+    assert ros_manager.SkillLoadError is skill_manager.SkillLoadError
+    assert issubclass(ros_manager.SkillManager, skill_manager.SkillManager)
+    assert ros_manager.Ticker is ticker.Ticker
+    assert ros_utils.SkillHolder is skill_holder.SkillHolder
+    assert ros_utils.deserialize_skill is skill_holder.deserialize_skill
 
 
 # --- the SkillManager on the in-process world model ----------------------------------------------
@@ -171,8 +179,8 @@ def test_manager_preempt_pause_tick_once(manager):
 
 def test_manager_refuses_bad_tasks_with_reasons(manager):
     from skiros2_common.core.params import Param, ParamTypes
-    from skiros2_skill.ros.skill_manager import CommandError
-    from skiros2_skill.ros.utils import SkillHolder
+    from skiros2_skill.core.skill_holder import SkillHolder
+    from skiros2_skill.core.skill_manager import CommandError
 
     with pytest.raises(CommandError, match="no skills to start"):
         manager.add_task([])
@@ -198,18 +206,30 @@ def test_manager_survives_an_exception_and_releases_node_ids(manager):
     assert len(SkillCore.gen_id._used) <= before + 5  # only the task ids (roots) are kept for a while
 
 
-def test_the_ticker_is_restarted_when_its_thread_dies(manager, caplog):
-    """The supervisor's last line of defence: an exception that kills the ticker thread itself (here raised into
-    it while it waits for tasks) costs a restart, with an error that says so; tasks run on."""
-    from skiros2_skill.core.task import raise_in_thread
+def test_the_ticker_is_restarted_when_its_thread_dies(manager, caplog, monkeypatch):
+    """The supervisor's last line of defence: an exception that kills the ticker thread itself (here a SystemExit
+    out of its tick loop, outside any task's tick) costs a restart, with an error that says so; tasks run on.
 
+    (The exception is raised by the loop the ticker calls, not raised into the thread asynchronously: landing at an
+    arbitrary instruction, such an exception can leave the ticker's lock held by the dead thread.)"""
     ticker = manager.ticker
+    table = manager.task_table
     dead = ticker.current
     assert not manager.tasks and dead.alive()
-    assert raise_in_thread(dead.thread.ident, SystemExit)  # lands when the waiting thread wakes up
+    real_tick_loop = table.tick_loop
+    died_in = []
+
+    def tick_loop(thread):
+        if not died_in:
+            died_in.append(thread)
+            raise SystemExit
+        real_tick_loop(thread)
+
+    monkeypatch.setattr(table, "tick_loop", tick_loop)
     tid = manager.add_task([holder(manager, "hold", Ticks=3)], start=True)
     assert manager.wait_task(tid, 10.0).name == "Success"
-    assert ticker.restarts == 1 and not dead.alive() and ticker.current is not dead and ticker.alive()
+    assert died_in == [dead] and ticker.restarts == 1 and not dead.alive()
+    assert ticker.current is not dead and ticker.alive()
     assert f"The ticker thread {dead.name} died: SystemExit" in caplog.text
     assert f"The ticker thread {dead.name} is dead: starting a new one (restart 1)" in caplog.text
     tid = manager.add_task([holder(manager, "hold", Ticks=2)], start=True)
@@ -238,6 +258,10 @@ class _FakeWmi:
         self.elements = {e.id: e for e in elements}
 
     def get_element(self, eid):
+        from skiros2_world_model.core.world_model_abstract_interface import WmException
+
+        if eid not in self.elements:
+            raise WmException(f"no element '{eid}'")  # what the world model interfaces raise
         return self.elements[eid]
 
     def resolve_elements(self, template):

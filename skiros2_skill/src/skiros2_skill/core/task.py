@@ -1,4 +1,4 @@
-"""Tasks: one skill tree with its own blackboard and preemption, ticked by the skill manager.
+"""Tasks: one skill tree with its own blackboard and preemption, ticked by the skill manager (``skill_manager.py``).
 
 .. code-block:: python
 
@@ -39,11 +39,12 @@ from py_trees.common import Status
 
 import skiros2_common.tools.logger as log
 from skiros2_common.core.abstract_skill import State
+from skiros2_common.core.vocabulary import Progress
 
-from .engine import CODE_PREEMPT_ERROR, TaskContext, TaskInterrupted
+from .engine import TaskContext, TaskInterrupted
 from .skill import Root, SkillInterface
 
-__all__ = ["Task", "TaskInterrupted", "TaskRunner", "raise_in_thread"]
+__all__ = ["Task", "TaskInterrupted", "raise_in_thread"]
 
 _TAG = "task"
 _FINISHED = (State.Success, State.Failure)
@@ -86,10 +87,10 @@ class Task:
             root.addChild(node)
         self.root = root
         self.id = root.id
-        if root._label in ("", "root"):
-            root._label = f"task_{self.id}"
-        if root._wmi is None:
-            root._wmi = wmi
+        if root.label in ("", "root"):
+            root.label = f"task_{self.id}"
+        if root.wmi is None:
+            root.wmi = wmi
         self.ctx = TaskContext(wmi, instanciator, blackboard)
         self._behaviour = self.ctx.behaviour_of(root)
         self._lock = threading.RLock()
@@ -254,8 +255,9 @@ class Task:
     def _end_with_error(self, text):
         self.ctx.record_failure(self.root, text)
         self._stop_tree()
-        self.root._setState(State.Failure)
-        self.root._setProgress("End", -1)
+        root = self.root
+        root.state = State.Failure
+        root.progress_msg, root.progress_code = "End", -Progress.END
         self._state = State.Failure
 
     def end_with_error(self, text):
@@ -281,16 +283,16 @@ class Task:
             if isinstance(exc, KeyboardInterrupt) and threading.current_thread() is threading.main_thread():
                 raise
         for node in reversed(self.nodes()):  # every node after its descendants
-            if node._state is State.Running:
+            if node.state is State.Running:
                 self.ctx.preempt(node)
-                b = node._behaviour
+                b = node.behaviour
                 if b is not None:
                     b.status = Status.INVALID
 
     def _do_preempt(self):
         self._stop_tree()
         if self.root.state is State.Running:
-            self.root._setState(State.Failure)
+            self.root.state = State.Failure
         self._state = self.root.state if self.root.state in _FINISHED else State.Failure
         if self._state is State.Idle or self._abandoned is not None:
             self._state = State.Failure
@@ -314,7 +316,7 @@ class Task:
         while stack:
             node = stack.pop()
             out.append(node)
-            stack.extend(reversed(node._children))
+            stack.extend(reversed(node.children))
         return out
 
     def _acquire_for_reading(self):
@@ -364,8 +366,8 @@ class Task:
     def _mark_blocked(self, out):
         node = self.ctx.active if self._ticking_since is not None else None
         if self._abandoned is not None:
-            text, state, code = self._abandoned, _STATE_VALUE[State.Failure], CODE_PREEMPT_ERROR
-            out[0].update(state=state, progress_code=-1, progress_message=text)
+            text, state, code = self._abandoned, _STATE_VALUE[State.Failure], Progress.PREEMPT_EXCEPTION
+            out[0].update(state=state, progress_code=-Progress.END, progress_message=text)
         else:
             text = self.blocked_message() or "Blocked"
             state = code = None
@@ -373,13 +375,15 @@ class Task:
         if node is None or node is self.root:
             return
         for d in out:
-            if d["id"] == node._id:
+            if d["id"] == node.id:
                 d["progress_message"] = text
                 if state is not None:
                     d.update(state=state, progress_code=code)
                 break
 
     def _snapshot(self, with_params, root_only=False):
+        # hot path: per task tick with a ~monitor subscriber. Public accessors here (progress_period, progress_time,
+        # ...) cost +67%: 12,349 -> 20,662 instructions per node (callgrind, 20 tasks of 32 nodes)
         out = []
         append = out.append
         now = time.monotonic()
@@ -421,13 +425,14 @@ class Task:
             stack = [(self.root, 0)]
             while stack:
                 node, depth = stack.pop()
-                processor = node._children_processor.printType()
+                processor = node.processor.printType()
                 line = (f"{'    ' * depth}{node.type}:{node.label}{' [' + processor + ']' if processor else ''} "
-                        f"{node._state.name} ({node._progress_code}) {node._progress_msg}").rstrip()
+                        f"{node.state.name} ({node.progress_code}) {node.progress_msg}").rstrip()
                 lines.append(line)
-                if verbose and node._params:
-                    lines += [f"{'    ' * depth}  | {p.printState()}" for p in list(node._params.values())]
-                stack.extend((c, depth + 1) for c in reversed(node._children))
+                params = node.params
+                if verbose and params:
+                    lines += [f"{'    ' * depth}  | {p.printState()}" for p in list(params.values())]
+                stack.extend((c, depth + 1) for c in reversed(node.children))
             return "\n".join(lines)
         finally:
             if locked:
@@ -438,10 +443,10 @@ class Task:
         locked = self._acquire_for_reading()
         try:
             for node in self.nodes():
-                b = node._behaviour
+                b = node.behaviour
                 if b is not None:
                     b.name = f"{node.type}:{node.label}"
-                    b.feedback_message = f"({node._progress_code}) {node._progress_msg}".rstrip()
+                    b.feedback_message = f"({node.progress_code}) {node.progress_msg}".rstrip()
             draw = _display.unicode_tree if unicode else _display.ascii_tree
             return draw(self._behaviour, show_status=True)
         finally:
@@ -450,85 +455,3 @@ class Task:
 
     def __repr__(self):
         return f"Task({self.id}, {self.label}, {self._state.name})"
-
-
-class TaskRunner:
-    """The tasks of one skill manager: add, tick all, control by id. Thread-safe.
-
-    Args:
-        wmi: the world model interface.
-        instanciator: the SkillInstanciator.
-    """
-
-    def __init__(self, wmi, instanciator):
-        self.wmi = wmi
-        self.instanciator = instanciator
-        self._tasks = {}
-        self._lock = threading.RLock()
-
-    def add(self, root, blackboard=None):
-        """Creates a Task for ``root`` (or adds a Task) and returns it; its id is ``task.id``."""
-        task = root if isinstance(root, Task) else Task(root, self.wmi, self.instanciator, blackboard)
-        with self._lock:
-            self._tasks[task.id] = task
-        return task
-
-    def get(self, task_id):
-        with self._lock:
-            return self._tasks.get(task_id)
-
-    @property
-    def tasks(self):
-        """A copy of the dict id -> Task."""
-        with self._lock:
-            return dict(self._tasks)
-
-    def __len__(self):
-        with self._lock:
-            return len(self._tasks)
-
-    def _select(self, task_id):
-        with self._lock:
-            if task_id is None or task_id == -1:
-                return list(self._tasks.values())
-            task = self._tasks.get(task_id)
-            return [task] if task is not None else []
-
-    def preempt(self, task_id=None):
-        """Requests preemption of one task (None or -1: all). Returns the ids acted on."""
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.preempt()
-        return [t.id for t in tasks]
-
-    def pause(self, task_id=None):
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.pause()
-        return [t.id for t in tasks]
-
-    def resume(self, task_id=None):
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.resume()
-        return [t.id for t in tasks]
-
-    def tick_once(self, task_id=None):
-        tasks = self._select(task_id)
-        for t in tasks:
-            t.tick_once()
-        return [t.id for t in tasks]
-
-    def tick(self, on_tick=None):
-        """Ticks every task once; finished tasks are removed after ``on_tick(task)``. Returns ``{id: state}``."""
-        with self._lock:
-            tasks = list(self._tasks.values())
-        states = {}
-        for task in tasks:
-            states[task.id] = task.tick()
-            if on_tick is not None:
-                on_tick(task)
-            if task.finished:
-                with self._lock:
-                    self._tasks.pop(task.id, None)
-        return states

@@ -28,6 +28,7 @@ import queue
 import sys
 import time
 
+from skiros2_common.core.vocabulary import Progress
 from skiros2_skill.core.param_checks import non_finite
 
 EXIT_OK = 0
@@ -78,11 +79,11 @@ _FALSE = {"false", "0", "no", "off", "f", "n"}
 
 
 def _wmi():
-    try:
-        from skiros2_world_model.ros.world_model_interface import WorldModelInterface
+    from skiros2_world_model.ros.world_model_interface import WmException, WorldModelInterface
 
+    try:
         return WorldModelInterface("skill_cli", wait_timeout=2.0)
-    except Exception:  # the world model is optional here: ids are then sent as given
+    except WmException:  # the world model is optional here: ids are then sent as given
         return None
 
 
@@ -93,6 +94,7 @@ def parse_value(param, text, wmi_factory=_wmi):
         UsageError: the text is not a value of the parameter's type.
     """
     from skiros2_common.core.world_element import Element
+    from skiros2_world_model.core.world_model_abstract_interface import WmException
 
     dtype = param.dataType()
     key = param.key
@@ -104,7 +106,7 @@ def parse_value(param, text, wmi_factory=_wmi):
             if wmi is not None:
                 try:
                     return wmi.get_element(text)
-                except Exception:
+                except WmException:
                     raise UsageError(f"{key}: no element '{text}' in the world model") from None
             return Element(etype, "", text)
         if wmi is None:
@@ -164,7 +166,7 @@ def build_params(holder, assignments, wmi_factory=_wmi):
             raise UsageError(f"'{item}' is not Key=value")
         key, text = item.split("=", 1)
         key = key.strip()
-        mine = holder.ph._params.get(key)
+        mine = holder.ph.get(key)
         if mine is None:
             raise UsageError(f"'{key}' is not a parameter of {holder.name} (parameters: {', '.join(holder.ph.keys())})")
         value = parse_value(mine, text, wmi_factory)
@@ -284,7 +286,7 @@ def cmd_run(args, master):
                     for line in _progress_lines(msg, last, t0):
                         print(line, flush=True)
                 root = msg.progress[0]
-                if root.parent_id == -1 and abs(root.progress_code) == 1 and root.state in (1, 2):
+                if root.parent_id == -1 and abs(root.progress_code) == Progress.END and root.state in (1, 2):
                     ok = root.state == 1
                     failure = ""
                     if not ok:
