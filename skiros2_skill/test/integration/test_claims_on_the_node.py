@@ -31,28 +31,17 @@ RUNNING, SUCCESS, FAILURE = 3, 1, 2
 
 @pytest.fixture(scope="module")
 def manager(wm_server, helpers, ros_node):
-    node = helpers.skill_manager(ros_node, wm_server.logs, "claims_robot", skills=SKILLS,
-                                 libraries=["skiros2_skill_ros_test_lib"])
-    node.start([MANAGER + "/get_skills", MANAGER + "/command"])
-    yield node
-    node.stop()
-
-
-@pytest.fixture(scope="module")
-def command(manager):
+    """The skill manager node /claims_robot, with ``manager.command``, a proxy of its ``~command``."""
     import rospy
 
     import skiros2_msgs.srv as srvs
 
-    return rospy.ServiceProxy(MANAGER + "/command", srvs.SkillCommand)
-
-
-@pytest.fixture(scope="module")
-def wmi(wm_server):
-    """The test's own world-model client: no cache, every read asks the server."""
-    from skiros2_world_model.ros.world_model_interface import WorldModelInterface
-
-    return WorldModelInterface("claims_tests")
+    node = helpers.skill_manager(ros_node, wm_server.logs, "claims_robot", skills=SKILLS,
+                                 libraries=["skiros2_skill_ros_test_lib"])
+    node.start([MANAGER + "/get_skills", MANAGER + "/command"])
+    node.command = rospy.ServiceProxy(MANAGER + "/command", srvs.SkillCommand)
+    yield node
+    node.stop()
 
 
 @pytest.fixture
@@ -60,35 +49,28 @@ def monitor(manager, helpers):
     m = helpers.Monitor(MANAGER)
     yield m
     m.close()
+    manager.command(request("preempt", -1))  # so that a failed test does not spill into the next ones
 
 
 @pytest.fixture
-def changes(wm_server):
-    c = WmChanges()
-    yield c
-    c.close()
+def other(wm_server):
+    client = OtherClient()
+    yield client
+    client.close()
 
 
-@pytest.fixture(autouse=True)
-def no_task_left(request):
-    """Preempts whatever a test left running, so that a failure does not spill into the next tests."""
-    yield
-    if "command" in request.fixturenames:
-        try:
-            request.getfixturevalue("command")(request_msg("preempt", -1))
-        except Exception:  # noqa: BLE001 - best effort after a failed test
-            pass
-
-
-class WmChanges:
-    """The world model's ``/wm/monitor`` messages, as the skill manager gets them."""
+class OtherClient:
+    """The test as another world-model client: it reads and writes through the server (no cache) and sees the
+    world model's ``/wm/monitor`` messages, the ones the skill manager gets."""
 
     def __init__(self):
         import rospy
 
         import skiros2_msgs.msg as msgs
         from skiros2_common.ros.graph import wait_for_subscription
+        from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 
+        self.wmi = WorldModelInterface("claims_tests")
         self.messages = []
         self._cond = threading.Condition()
         self.sub = rospy.Subscriber("/wm/monitor", msgs.WmMonitor, self._on_msg, queue_size=1000)
@@ -99,13 +81,33 @@ class WmChanges:
             self.messages.append(msg)
             self._cond.notify_all()
 
-    def wait(self, predicate, timeout=10.0):
-        """The first message that satisfies ``predicate`` (None when none comes within ``timeout``)."""
+    def wait_change(self, predicate, timeout=10.0):
+        """The first /wm/monitor message that satisfies ``predicate`` (None when none comes within ``timeout``)."""
         def find():
             return next((m for m in self.messages if predicate(m)), None)
         with self._cond:
             self._cond.wait_for(lambda: find() is not None, timeout)
             return find()
+
+    def add(self, type_, label, properties=None, inside="skiros:Scene-0"):
+        """Adds an element ``inside`` another one (contained in it)."""
+        from skiros2_world_model.ros.world_model_interface import Element
+
+        e = Element(type_, label)
+        for key, value in (properties or {}).items():
+            e.setProperty(key, value)
+        e.addRelation(inside, "skiros:contain", "-1")
+        return self.wmi.add_element(e)
+
+    def set_properties(self, eid, **properties):
+        """Writes properties of ``eid`` (keys without the ``skiros:`` prefix)."""
+        e = self.wmi.get_element(eid)
+        for key, value in properties.items():
+            e.setProperty("skiros:" + key, value)
+        self.wmi.update_element_properties(e)
+
+    def state_of(self, eid):
+        return self.wmi.get_element(eid).getProperty("skiros:StateProperty").value
 
     def close(self):
         self.sub.unregister()
@@ -134,11 +136,8 @@ def request(action, execution_id=-1, *skills):
                                     skills=list(skills))
 
 
-request_msg = request
-
-
-def start(command, *skills):
-    res = command(request("start", -1, *skills))
+def start(manager, *skills):
+    res = manager.command(request("start", -1, *skills))
     assert res.ok and res.execution_id >= 0, f"the manager refused {skills}"
     return res.execution_id
 
@@ -157,24 +156,6 @@ def wait_running(monitor, tid, label, text, timeout=10.0):
     """Waits until node ``label`` of task ``tid`` reported Running with ``text`` in its message."""
     return monitor.wait(lambda: any(s == RUNNING and text in m for s, _, m in node_messages(monitor, tid, label)),
                         timeout)
-
-
-def add_element(wmi, type_, label, properties=None, inside="skiros:Scene-0"):
-    from skiros2_world_model.ros.world_model_interface import Element
-
-    e = Element(type_, label)
-    for key, value in (properties or {}).items():
-        e.setProperty(key, value)
-    e.addRelation(inside, "skiros:contain", "-1")
-    return wmi.add_element(e)
-
-
-def set_properties(wmi, eid, **properties):
-    """Writes properties of ``eid`` (keys without the ``skiros:`` prefix) as the other client."""
-    e = wmi.get_element(eid)
-    for key, value in properties.items():
-        e.setProperty("skiros:" + key, value)
-    wmi.update_element_properties(e)
 
 
 def shows_property(eid, key, value):
@@ -198,25 +179,24 @@ def removes_relation(subj, pred, obj):
 
 # --- hold conditions while another client changes the world model ------------------------------------
 @pytest.mark.parametrize("later", [0, 1], ids=["next_tick", "one_tick_later"])
-def test_a_property_hold_condition_aborts_in_the_tick_the_change_reaches_the_manager(command, monitor, changes, wmi,
-                                                                                    later):
+def test_a_property_hold_condition_aborts_in_the_tick_the_change_reaches_the_manager(manager, monitor, other, later):
     """``later``: ticks to wait before the change, so that it falls on ticks of either parity."""
-    device = add_element(wmi, "skiros:DepthCamera", "claims_camera", {"skiros:StateProperty": "Ok"})
-    tid = start(command, skill("skiros:HoldStateOk", "hold_state_ok", element_param("Device", device)))
+    device = other.add("skiros:DepthCamera", "claims_camera", {"skiros:StateProperty": "Ok"})
+    tid = start(manager, skill("skiros:HoldStateOk", "hold_state_ok", element_param("Device", device)))
     label = "hold_state_ok"
     assert wait_running(monitor, tid, label, "state=Ok mark=-"), node_messages(monitor, tid, label)
 
     # a change that leaves the condition true reaches the running skill: it goes on and shows it
-    set_properties(wmi, device.id, ClaimsMark="first")
-    assert changes.wait(shows_property(device.id, "skiros:ClaimsMark", "first"))
+    other.set_properties(device.id, ClaimsMark="first")
+    assert other.wait_change(shows_property(device.id, "skiros:ClaimsMark", "first"))
     assert wait_running(monitor, tid, label, "state=Ok mark=first"), node_messages(monitor, tid, label)
     seen_at = next(m for s, _, m in node_messages(monitor, tid, label) if s == RUNNING and m.endswith("mark=first"))
     tick = int(re.match(r"tick (\d+):", seen_at).group(1))
     assert wait_running(monitor, tid, label, f"tick {tick + later}: "), node_messages(monitor, tid, label)
 
     # the change that makes it false: the tick that syncs it fails, no tick runs with it
-    set_properties(wmi, device.id, StateProperty="Broken", ClaimsMark="second")
-    assert changes.wait(shows_property(device.id, "skiros:StateProperty", "Broken")), "no /wm/monitor message"
+    other.set_properties(device.id, StateProperty="Broken", ClaimsMark="second")
+    assert other.wait_change(shows_property(device.id, "skiros:StateProperty", "Broken")), "no /wm/monitor message"
     end = monitor.wait_end(tid)
     trace = node_messages(monitor, tid, label)
     assert end is not None, f"task {tid} did not end after the hold condition stopped holding: {trace[-3:]}"
@@ -228,25 +208,25 @@ def test_a_property_hold_condition_aborts_in_the_tick_the_change_reaches_the_man
     assert not [m for m in running if "Broken" in m or "second" in m], \
         f"the skill ran on in a tick that saw the change: {running[-3:]}"
     assert running[-1].endswith("state=Ok mark=first"), running[-3:]
-    assert wmi.get_element(device.id).getProperty("skiros:StateProperty").value == "Broken"  # the manager wrote nothing
+    assert other.state_of(device.id) == "Broken"  # the manager wrote nothing
 
 
-def test_a_relation_hold_condition_aborts_in_the_tick_the_change_reaches_the_manager(command, monitor, changes, wmi):
-    box = add_element(wmi, "skiros:LargeBox", "claims_box")
-    cube = add_element(wmi, "skiros:Product", "claims_cube", inside=box.id)
-    tid = start(command, skill("skiros:HoldContained", "hold_contained", element_param("Container", box),
+def test_a_relation_hold_condition_aborts_in_the_tick_the_change_reaches_the_manager(manager, monitor, other):
+    box = other.add("skiros:LargeBox", "claims_box")
+    cube = other.add("skiros:Product", "claims_cube", inside=box.id)
+    tid = start(manager, skill("skiros:HoldContained", "hold_contained", element_param("Container", box),
                                element_param("Object", cube)))
     label = "hold_contained"
     assert wait_running(monitor, tid, label, "contain=True mark=-"), node_messages(monitor, tid, label)
 
-    set_properties(wmi, cube.id, ClaimsMark="first")
-    assert changes.wait(shows_property(cube.id, "skiros:ClaimsMark", "first"))
+    other.set_properties(cube.id, ClaimsMark="first")
+    assert other.wait_change(shows_property(cube.id, "skiros:ClaimsMark", "first"))
     assert wait_running(monitor, tid, label, "contain=True mark=first"), node_messages(monitor, tid, label)
 
     # another client takes the cube out of the box (and marks it, so that a tick after it would show it)
-    set_properties(wmi, cube.id, ClaimsMark="second")
-    assert wmi.set_relation(box.id, "skiros:contain", cube.id, False)
-    assert changes.wait(removes_relation(box.id, "skiros:contain", cube.id)), \
+    other.set_properties(cube.id, ClaimsMark="second")
+    assert other.wmi.set_relation(box.id, "skiros:contain", cube.id, False)
+    assert other.wait_change(removes_relation(box.id, "skiros:contain", cube.id)), \
         "no /wm/monitor message of the removed relation"
     end = monitor.wait_end(tid)
     trace = node_messages(monitor, tid, label)
@@ -261,37 +241,33 @@ def test_a_relation_hold_condition_aborts_in_the_tick_the_change_reaches_the_man
 
 
 # --- ParamOptions.Lock ----------------------------------------------------------------------------------
-def state_property(wmi, eid):
-    return wmi.get_element(eid).getProperty("skiros:StateProperty").value
-
-
-def test_a_locked_device_is_busy_for_everyone_and_free_again_after(command, monitor, wmi):
-    device = add_element(wmi, "skiros:DepthCamera", "claims_locked_camera", {"skiros:StateProperty": "Idle"})
+def test_a_locked_device_is_busy_for_everyone_and_free_again_after(manager, monitor, other):
+    device = other.add("skiros:DepthCamera", "claims_locked_camera", {"skiros:StateProperty": "Idle"})
     use = "skiros:UseDevice"
-    first = start(command, skill(use, "use_device", element_param("Device", device)))
+    first = start(manager, skill(use, "use_device", element_param("Device", device)))
     assert wait_running(monitor, first, "use_device", "tick 2: state=Busy"), node_messages(monitor, first, "use_device")
-    assert state_property(wmi, device.id) == "Busy"  # read by another client, from the server
+    assert other.state_of(device.id) == "Busy"  # read by another client, from the server
 
-    second = start(command, skill(use, "use_device", element_param("Device", device), param("Ticks", "int", 1)))
+    second = start(manager, skill(use, "use_device", element_param("Device", device), param("Ticks", "int", 1)))
     end = monitor.wait_end(second)
     assert end is not None and end.progress[0].state == FAILURE
     state, code, message = node_messages(monitor, second, "use_device")[-1]
     assert (state, code) == (FAILURE, CODE_PRECONDITION)
     assert "[DeviceIdle]" in message and device.id in message, message
     assert not [m for _, _, m in node_messages(monitor, second, "use_device") if m.startswith("tick")]  # never ran
-    assert monitor.ended(first) is None and state_property(wmi, device.id) == "Busy"  # the first one is untouched
+    assert monitor.ended(first) is None and other.state_of(device.id) == "Busy"  # the first one is untouched
 
-    assert command(request("preempt", first)).execution_id == first
+    assert manager.command(request("preempt", first)).execution_id == first
     end = monitor.wait_end(first)
     assert end is not None and node_messages(monitor, first, "use_device")[-1][2].startswith("Preempted")
-    assert state_property(wmi, device.id) == "Idle"
+    assert other.state_of(device.id) == "Idle"
 
-    third = start(command, skill(use, "use_device", element_param("Device", device), param("Ticks", "int", 2)))
+    third = start(manager, skill(use, "use_device", element_param("Device", device), param("Ticks", "int", 2)))
     end = monitor.wait_end(third)
     trace = node_messages(monitor, third, "use_device")
     assert end is not None and end.progress[0].state == SUCCESS, trace
     assert [m for _, _, m in trace if m.startswith("tick")] == ["tick 1: state=Busy", "tick 2: state=Busy"]
-    assert state_property(wmi, device.id) == "Idle"  # the post condition (Idle) held
+    assert other.state_of(device.id) == "Idle"  # the post condition (Idle) held
 
 
 # --- Ctrl-C on skill run ----------------------------------------------------------------------------
