@@ -60,6 +60,16 @@ def counter_node(monitor, end):
     return monitor.node(end, "action_counter")
 
 
+def progress_of(monitor, *tids):
+    """The last progress of ``action_counter`` in each task (for failure messages)."""
+    last = {}
+    for tid in tids:
+        msgs = monitor.by_task.get(tid)
+        node = counter_node(monitor, msgs[-1]) if msgs else None
+        last[tid] = (node.state, node.progress_code, node.progress_message) if node is not None else None
+    return last
+
+
 class ActionWatch:
     """The feedback and results an action server publishes, by goal id (subscribed before any goal is sent)."""
 
@@ -172,9 +182,14 @@ def test_stopping_one_action_task_cancels_its_own_goal_and_not_the_other(concurr
     server, watch = concurrent_server
     manager, monitor = action_manager
     first = start_task("/action_robot", counter(3, CONCURRENT_SERVER))
+    # the second task starts once the first one's goal runs, i.e. after the first one's onStart (which waits for the
+    # server): a task started during it would be given the same skill instance (the start-phase bug that
+    # test_claims_on_the_node.py::test_an_instance_whose_onstart_blocks_is_not_given_to_a_second_task shows)
+    assert watch.wait(lambda: len(watch.feedback) == 1), (progress_of(monitor, first), server.output()[-2000:])
     second = start_task("/action_robot", counter(4, CONCURRENT_SERVER))
     # both goals are active on the server at once: each counted to its target and waits there for a release
-    assert watch.wait(lambda: sorted(watch.feedback.values()) == [3, 4]), (watch.feedback, server.output()[-2000:])
+    assert watch.wait(lambda: sorted(watch.feedback.values()) == [3, 4]), \
+        (progress_of(monitor, first, second), watch.feedback, server.output()[-2000:])
     goal_of = {count: gid for gid, count in watch.feedback.items()}
 
     assert preempt_task("/action_robot", first) == first

@@ -9,6 +9,8 @@ test process as ANOTHER world-model client that changes the elements the skills 
 - ``ParamOptions.Lock``: while a skill that locks a device runs, the device is Busy for every client; a second task
   wanting it fails its pre condition (Idle) with a message; after the first ends the device is Idle again and a new
   task takes it (and frees it when it succeeds).
+- A skill instance in its start phase (``onStart`` blocked, the task left to its thread by the ticker) is not
+  given to a second task of the same skill: the second task gets another instance.
 - Ctrl-C (SIGINT to its process group, as a terminal sends it) on ``skill run`` preempts the task: the manager's
   progress shows it ended by the preemption, the CLI exits 1 (its documented code) without a traceback.
 """
@@ -23,7 +25,7 @@ import threading
 import pytest
 
 MANAGER = "/claims_robot"
-SKILLS = ["hold_state_ok", "hold_contained", "use_device", "spin"]
+SKILLS = ["hold_state_ok", "hold_contained", "use_device", "spin", "slow_start"]
 CODE_HOLD = -2
 CODE_PRECONDITION = -1
 RUNNING, SUCCESS, FAILURE = 3, 1, 2
@@ -268,6 +270,26 @@ def test_a_locked_device_is_busy_for_everyone_and_free_again_after(manager, moni
     assert end is not None and end.progress[0].state == SUCCESS, trace
     assert [m for _, _, m in trace if m.startswith("tick")] == ["tick 1: state=Busy", "tick 2: state=Busy"]
     assert other.state_of(device.id) == "Idle"  # the post condition (Idle) held
+
+
+# --- an instance in its start phase belongs to its task ------------------------------------------------
+def test_an_instance_whose_onstart_blocks_is_not_given_to_a_second_task(manager, monitor, tmp_path):
+    release = tmp_path / "release"
+    first = start(manager, skill("skiros:SlowStart", "slow_start", param("Release", "str", str(release))))
+    # the first task's tick is blocked in onStart: the ticker leaves it to its thread and reports it blocked
+    assert monitor.wait(lambda: any("Blocked" in p.progress_message for m in monitor.by_task.get(first, [])
+                                    for p in m.progress)), node_messages(monitor, first, "slow_start")
+    second = start(manager, skill("skiros:SlowStart", "slow_start"))
+    assert wait_running(monitor, second, "slow_start", "instance "), node_messages(monitor, second, "slow_start")
+    release.write_text("go")
+    assert wait_running(monitor, first, "slow_start", "instance "), node_messages(monitor, first, "slow_start")
+    instance_of = {}
+    for tid in (first, second):
+        runs = {m.split(": ", 1)[1] for s, _, m in node_messages(monitor, tid, "slow_start") if s == RUNNING}
+        assert len(runs) == 1, (tid, runs)
+        instance_of[tid] = runs.pop()
+    assert instance_of[first] != instance_of[second], \
+        f"tasks {first} and {second} run on one skill instance: {instance_of}"
 
 
 # --- Ctrl-C on skill run ----------------------------------------------------------------------------

@@ -83,8 +83,8 @@ class ConcurrentCountServer:
     def _end(self, goal, how, count, text):
         with self._lock:
             self._goals.pop(goal.id, None)
+        rospy.loginfo(f"goal {goal.target} {text} (id {goal.id})")  # before the result: who gets it sees the line
         getattr(goal.handle, how)(TestResult(result=count), text)
-        rospy.loginfo(f"goal {goal.target} {text} (id {goal.id})")
 
     def _run(self, goal):
         if goal.target < 0:

@@ -1,10 +1,15 @@
 """Skills of the claims tests (``test_claims_on_the_node.py``): hold conditions and ``ParamOptions.Lock`` checked by
-a skill manager node while another world-model client changes the elements.
+a skill manager node while another world-model client changes the elements, and a skill whose ``onStart`` blocks
+(as an action client's does while it waits for its server).
 
 Each one runs until preempted (or for ``Ticks`` ticks) and says in every progress message what it saw of its
 elements in that tick (the values the engine synced from the manager's world-model cache, the same copies its
 conditions were checked on): a test can then tell the tick in which a change reached the manager.
 """
+
+import itertools
+import os
+import time
 
 from skiros2_common.core.abstract_skill import ParamOptions, SkillDescription
 from skiros2_common.core.params import ParamTypes
@@ -104,3 +109,35 @@ class use_device(_Ticking):
 
     def seen(self):
         return f"state={_first(self.params['Device'].value, STATE)}"
+
+
+class SlowStart(SkillDescription):
+    """Its ``onStart`` waits until the file ``Release`` exists (at most 30 s; "" : no wait), as an action client's
+    onStart waits for its server; then it runs, reporting which instance runs it."""
+
+    def createDescription(self):
+        self.addParam("Release", "", ParamTypes.Optional)
+        self.addParam("Ticks", -1, ParamTypes.Optional)
+
+
+class slow_start(_Ticking):
+    """Reports ``instance <n>`` each tick: n numbers the instances of this class in the process."""
+
+    _serials = itertools.count(1)
+
+    def createDescription(self):
+        self.setDescription(SlowStart(), self.__class__.__name__)
+
+    def onInit(self):
+        self.serial = next(slow_start._serials)
+        return True
+
+    def onStart(self):
+        path = self.params["Release"].value
+        deadline = time.monotonic() + 30.0
+        while path and not os.path.exists(path) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return super().onStart()
+
+    def seen(self):
+        return f"instance {self.serial}"
