@@ -117,6 +117,20 @@ def test_running_instances_are_not_shared(build, instanciator):
     assert len(instanciator.get_instances("skiros:Scripted")) == before + 2
 
 
+def test_an_instance_held_for_a_start_phase_is_not_given_to_another_node(wmi):
+    inst = SkillInstanciator(wmi)
+    inst.load_library("skiros2_skill_test_lib")
+    first, second = (SkillWrapper("skiros:Scripted", "scripted", inst) for _ in range(2))
+    assert inst.assign_instance(first) and first.instance.state is State.Idle
+    assert inst.assign_instance(second)
+    assert second.instance is not first.instance  # Idle, but held: its onStart may still be running
+    held = first.instance
+    inst.release(first)
+    third = SkillWrapper("skiros:Scripted", "scripted", inst)
+    assert inst.assign_instance(third) and third.instance is held
+    assert len(inst.get_instances("skiros:Scripted")) == 2
+
+
 def test_skill_type_normalisation(instanciator):
     base = instanciator.get_instances("skiros:TestSkill")[0]
     for spelling in ("TestPrimitive", ":TestPrimitive", "skiros:TestPrimitive"):

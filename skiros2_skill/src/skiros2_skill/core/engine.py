@@ -267,10 +267,20 @@ class TaskContext:
         return self.instanciator.assign_instance(node, list(ignore_list))
 
     def _start_wrapper(self, node):
+        instanciator = self.instanciator
+        if instanciator is None:
+            return self._start_assigned(node)
+        try:
+            return self._start_assigned(node)
+        finally:
+            instanciator.release(node)
+
+    def _start_assigned(self, node):
         bb = self.blackboard
         wmi = self.wmi
         inst = node.instance
-        if inst is None or inst.state is _RUNNING:
+        # with an instanciator the node's instance is (re)assigned: held for it during its start phase
+        if inst is None or inst.state is _RUNNING or self.instanciator is not None:
             read(node.params, bb)
             if not self._assign(node):
                 label = node.requested_label

@@ -9,7 +9,9 @@ Selection: a node asks for a type and optionally an implementation label. With a
 used (added on demand when it is loaded but has no instance yet). Without one, the implementations of the type
 are taken in the order they were added; the engine tries the next one when grounding or the pre conditions fail
 for one (the original never does). A running instance is never given to a second node: an idle instance of the
-same implementation is taken, or a new one is created.
+same implementation is taken, or a new one is created. An instance is also held for its node from its assignment
+until the node's start phase ends (``release``): its state is Idle while ``onStart`` runs, and a start blocked
+there (an action client waiting for its server) must not lend it to a second task.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ class SkillInstanciator:
         self._wmi = wmi
         self._loader = PluginLoader()
         self._instances = {}  # type -> [instance, ...] in the order they were added
+        self._held = {}  # id(instance) -> the wrapper whose start phase holds it
         self._lock = threading.RLock()  # tasks may be built on one thread and ticked on another
 
     @property
@@ -139,7 +142,9 @@ class SkillInstanciator:
 
         The implementation: the wrapper's requested label (added on demand when loaded but without instance),
         or, for label "", the first implementation of the type whose label is not in ``ignore_list``. Within
-        it, an instance that is not running (the wrapper's own one first), else a new one.
+        it, an instance that is neither running nor held for another wrapper (the wrapper's own one first), else a
+        new one. The assigned instance is held for ``wrapper`` until ``release(wrapper)``; an instance it held
+        before is let go.
 
         Returns:
             True if an instance was assigned.
@@ -167,13 +172,29 @@ class SkillInstanciator:
                 if label is None:
                     return False
                 matching = [i for i in instances if i.label == label]
+            held = self._held
+
+            def is_free(instance):
+                return instance.state != State.Running and held.get(id(instance), wrapper) is wrapper
+
             current = wrapper.instance
-            if current is not None and current in matching and current.state != State.Running:
-                return True
-            free = next((i for i in matching if i.state != State.Running), None)
-            if free is None:
-                free = self._add(type(matching[0]))
-                if free is None:
+            if current is not None and current in matching and is_free(current):
+                chosen = current
+            else:
+                chosen = next((i for i in matching if is_free(i)), None) or self._add(type(matching[0]))
+                if chosen is None:
                     return False
-            wrapper.setInstance(free)
+            self._release(wrapper)
+            held[id(chosen)] = wrapper
+            if chosen is not current:
+                wrapper.setInstance(chosen)
             return True
+
+    def release(self, wrapper):
+        """Lets go of the instance held for ``wrapper`` (its start phase ended: it runs, or it ended)."""
+        with self._lock:
+            self._release(wrapper)
+
+    def _release(self, wrapper):
+        for key in [k for k, w in self._held.items() if w is wrapper]:
+            del self._held[key]
