@@ -148,9 +148,9 @@ def element_pose(element):
     p = element_values(element, POSITION_KEYS)
     if not is_finite(p):
         return None
-    q = element_values(element, ORIENTATION_KEYS)
+    raw = element_values(element, ORIENTATION_KEYS)
     try:
-        q = q_normalize(q) if is_finite(q) else IDENTITY_Q
+        q = q_normalize(raw) if is_finite(raw) else IDENTITY_Q
     except ValueError:
         q = IDENTITY_Q
     return (tuple(float(v) for v in p), q)

@@ -279,7 +279,7 @@ def _describe_template(template):
 
 def _search(keys, candidates, fixed, constraints, check):
     """Depth-first search: the first assignment, in candidate order, that satisfies every constraint."""
-    by_key = {k: [] for k in keys}
+    by_key: dict[str, list] = {k: [] for k in keys}
     order = {k: i for i, k in enumerate(keys)}
     for c in constraints:
         s, _, o, _ = c
@@ -347,7 +347,7 @@ def candidate_tables(params: ParamHandler, keys, wmi) -> dict:
             if k not in sides:
                 value = params.getParamValue(k)
                 sides[k] = [value] if isinstance(value, Element) else []
-    groups = []  # connected keys, in the order the placeholders name them
+    groups: list[list[str]] = []  # connected keys, in the order the placeholders name them
     for s, _, o, _, _ in placeholders:
         joined = [g for g in groups if s in g or o in g]
         merged = []
@@ -375,10 +375,11 @@ def _is_element_param(params, key):
 def _rows(columns, sides, rules, wmi, known):
     """Every assignment of ``columns`` (in candidate order) satisfying ``rules``, at most ``_MAX_ROWS``."""
     position = {k: i for i, k in enumerate(columns)}
-    by_column = {k: [] for k in columns}
+    by_column: dict[str, list] = {k: [] for k in columns}
     for rule in rules:
         by_column[columns[max(position[rule[0]], position[rule[2]])]].append(rule)
-    rows, row = [], {}
+    rows: list[tuple] = []
+    row: dict = {}
 
     def holds(s, pred, o, state, abstract):
         kwargs = {"_known": known} if not abstract and _accepts_known(wmi) else {}
