@@ -21,6 +21,7 @@ import sys
 import tempfile
 import time
 
+from skiros2_common.core.vocabulary import SCENE_ROOT
 from skiros2_common.testing import NodeProcess, RosMaster
 
 LIBRARIES = ["skiros2_examples", "skiros2_std_skills"]
@@ -73,7 +74,7 @@ def demo(master, logs, started):
     run(["rosrun", "skiros2_world_model", "view_scene"], env)
 
     step("Adding two boxes and a product (a cube) in the first box")
-    scene = wmi.get_element("skiros:Scene-0")
+    scene = wmi.get_element(SCENE_ROOT)
     boxes = []
     for i, label in enumerate(("box_a", "box_b")):
         box = Element("skiros:LargeBox", label)

@@ -27,6 +27,7 @@ import math
 
 from skiros2_common.core.params import ParamTypes
 from skiros2_common.core.primitive import PrimitiveBase
+from skiros2_common.core.vocabulary import SCENE_ROOT
 from skiros2_common.core.world_element import Element
 from skiros2_skill.core.skill import SkillDescription
 
@@ -36,7 +37,7 @@ __all__ = [
     "pose_generator",
 ]
 
-SCENE = "skiros:Scene-0"
+SCENE = SCENE_ROOT
 
 
 # ================================================================================================

@@ -34,7 +34,9 @@ import time
 
 import rospy
 
+from skiros2_common.core.vocabulary import SCENE_ROOT
 from skiros2_common.core.world_element import Element
+from skiros2_world_model.core.world_model_abstract_interface import WmException
 
 from .outcome import check_in_container
 
@@ -137,14 +139,14 @@ class Runner:
     def _label(self, eid):
         try:
             return f"{self.wmi.get_element(eid).label} ({eid})"
-        except Exception:  # WmException: gone
+        except WmException:  # gone
             return eid
 
     # --- goal and plan -------------------------------------------------------------------------------
     def resolve_goal(self):
         """The goal with element labels replaced by ids (a token that is the label of one scene element)."""
         labels = {}
-        for e in self.wmi.get_branch("skiros:Scene-0"):
+        for e in self.wmi.get_branch(SCENE_ROOT):
             labels.setdefault(e.label, []).append(e.id)
 
         def replace(match):

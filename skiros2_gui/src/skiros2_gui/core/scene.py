@@ -21,9 +21,10 @@ import dataclasses
 import threading
 import time
 
+from skiros2_common.core.vocabulary import SCENE_ROOT
+
 __all__ = ["APPLIED", "IGNORED", "MonitorEvent", "RESYNC", "SceneModel", "TreePredicates", "scene_tree"]
 
-SCENE_ROOT = "skiros:Scene-0"
 APPLIED, IGNORED, RESYNC = "applied", "ignored", "resync"
 SKILLS_GROUP = "skills"
 

@@ -6,7 +6,8 @@ from python_qt_binding.QtCore import Qt, Signal
 from python_qt_binding.QtGui import QBrush, QColor, QFont
 from python_qt_binding.QtWidgets import QAbstractItemView, QHeaderView, QTreeWidget, QTreeWidgetItem
 
-from skiros2_gui.core.scene import SCENE_ROOT, SKILLS_GROUP, scene_tree
+from skiros2_common.core.vocabulary import SCENE_ROOT
+from skiros2_gui.core.scene import SKILLS_GROUP, scene_tree
 from skiros2_gui.resources import icon
 
 __all__ = ["SceneTreeWidget", "element_text"]

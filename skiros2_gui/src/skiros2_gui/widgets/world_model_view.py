@@ -25,8 +25,9 @@ from python_qt_binding.QtWidgets import (
 )
 
 from skiros2_common.core import world_element
+from skiros2_common.core.vocabulary import SCENE_ROOT
 from skiros2_common.core.world_element import Element
-from skiros2_gui.core.scene import SCENE_ROOT, TreePredicates
+from skiros2_gui.core.scene import TreePredicates
 from skiros2_gui.core.settings import read_json, read_str
 
 from .element_tables import PropertiesTable, RelationsTable

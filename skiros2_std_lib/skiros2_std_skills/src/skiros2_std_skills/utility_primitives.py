@@ -348,7 +348,7 @@ def _frame_element(wmi, frame):
         return None
     try:
         element = wmi.get_element(frame)
-    except Exception:  # the interface raises WmException for an unknown id
+    except WmException:  # an unknown id
         return None
     if element is None or (_first(element, "skiros:FrameId") or element.id) != frame:
         return None
