@@ -34,7 +34,7 @@ import time
 
 import rospy
 
-from skiros2_common.core.vocabulary import SCENE_ROOT
+from skiros2_common.core.vocabulary import SCENE_ROOT, TaskResult
 from skiros2_common.core.world_element import Element
 from skiros2_world_model.core.world_model_abstract_interface import WmException
 
@@ -166,9 +166,9 @@ class Runner:
         result = self.tm.wait_for_result(60.0)
         if result is None:
             raise RuntimeError("the task manager gave no answer within 60 s")
-        if result.progress_code == 2:
+        if result.progress_code == TaskResult.NOTHING_TO_DO:
             return []
-        if result.progress_code != 3:
+        if result.progress_code != TaskResult.PLAN:
             raise RuntimeError(f"no plan: {result.progress_message}")
         steps = deserialize_skill(result.progress_message).children
         say(f"{self.stamp()} the plan ({len(steps)} steps):")
