@@ -75,7 +75,7 @@ def _manager_loop():
     sm.add_skill("bench_tree")
     for _ in range(TASKS):
         sm.add_task([sm.skills["bench_tree"].copy()], start=False)  # paused: the ticker leaves them alone
-    ticker = sm.ticker
+    ticker = getattr(sm, "ticker", None) or sm._ticker  # older versions had no public accessor
     ticker.stop()  # from here the loop is ticked by hand
     for task in sm.tasks.values():
         task.resume()
