@@ -39,7 +39,7 @@ class _Running(py_trees.behaviour.Behaviour):
 
 
 def setup():
-    wmi = LocalWorldModelInterface("bench_scene")
+    wmi = LocalWorldModelInterface("bench_scene", make_cache=True)  # as the skill manager node has it
     robot = wmi.add("cora:Robot", "bench_robot", {"skiros:SkillMgr": "bench_robot", "skiros:PositionX": 0.0,
                                                   "skiros:PositionY": 0.0, "skiros:PositionZ": 0.0,
                                                   "skiros:OrientationW": 1.0})

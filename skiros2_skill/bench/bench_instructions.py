@@ -56,7 +56,7 @@ def _manager_loop():
     except ImportError:  # older versions had it in ros/ only
         from skiros2_skill.ros.skill_manager import SkillManager
 
-    wmi = LocalWorldModelInterface()
+    wmi = LocalWorldModelInterface(make_cache=True)  # as the skill manager node has it
     wmi.robot = wmi.add("cora:Robot", "skiros:bench_robot", {"skiros:SkillMgr": "/bench_robot"})
     wmi.set_default_prefix = lambda prefix: None
     wmi.get_super_class = lambda cls: None

@@ -23,8 +23,8 @@ class LocalWorldModelInterface(lwmi.LocalWorldModelInterface):
         calls: counts of the calls per method (tests check what the engine asks the world model).
     """
 
-    def __init__(self, context_id=None, service=None):
-        super().__init__("engine_tests", service)
+    def __init__(self, context_id=None, service=None, make_cache=False):
+        super().__init__("engine_tests", service, make_cache=make_cache)
         self.calls = {}
         self.wm = self.service.wm
         self.ontology = self.service.ontology
