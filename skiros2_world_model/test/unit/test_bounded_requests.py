@@ -155,8 +155,9 @@ def test_waiting_for_the_lock_is_bounded_and_ends_when_it_is_released():
 
 def _cache_sizes(w):
     o = w.ontology
-    return (len(w._names), len(w._uris), len(w._known_classes), len(w._known_preds), len(o._answers),
-            sum(len(c) for c in w._literals._cache.values()))
+    names, check, mirror = w._index.names, w._check, w._index.mirror
+    return (len(names.names), len(names._uris), len(check._known_classes), len(check._known_preds), len(o._answers),
+            sum(len(c) for c in mirror._literals._cache.values()))
 
 
 def test_unknown_ids_types_and_predicates_are_not_remembered(wm):
