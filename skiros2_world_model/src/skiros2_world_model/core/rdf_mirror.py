@@ -28,8 +28,7 @@ class SceneMirror:
 
     def __init__(self, ontology: Ontology, context_id: str, names: SceneNames):
         with ontology.lock:
-            self.ctx = ontology.graph.graph(URIRef(context_id))
-            """The named graph (an rdflib Graph)."""
+            self.ctx = ontology.graph.graph(URIRef(context_id))  # the named graph (an rdflib Graph)
         self._store = ontology.graph.store
         self._names = names
         self._literals = LiteralCache()

@@ -79,6 +79,7 @@ class SceneIndex:
         return rels
 
     def has_relation(self, s, p, d) -> bool:
+        """Whether the relation ``(s, p, d)`` is stored."""
         return d in self.out.get(s, {}).get(p, ())
 
     # --- queries ----------------------------------------------------------------------------------------------

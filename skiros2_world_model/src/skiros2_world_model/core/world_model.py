@@ -90,7 +90,7 @@ class WorldModel:
         self._index = SceneIndex(ontology, context_id)
         self._names = self._index.names
         self._mirror = self._index.mirror
-        self._ctx = self._mirror.ctx
+        self._ctx = self._mirror.ctx  # the named graph (tests read the mirror through it)
         self._check = ElementValidator(ontology, self._index)
         self._ids = IdNumbers()
         self._reasoners: list = []
@@ -386,6 +386,7 @@ class WorldModel:
     def add_elements(self, elements: Iterable[Element], author: str = "") -> list[Element]:
         """Add several elements, all or none (see :meth:`add_element`)."""
         with self.lock:
+            index, check = self._index, self._check
             elements = list(elements)
             prepared, taken, old_ids = [], {}, []
             try:
@@ -393,8 +394,8 @@ class WorldModel:
                     if not isinstance(e, Element):
                         raise WorldModelError(f"add: {e!r} is not an Element")
                     where = f"add {e.printState()}"
-                    etype = self._check.check_type(e.type, where)
-                    label = self._check.label(e, where)
+                    etype = check.check_type(e.type, where)
+                    label = check.label(e, where)
                     desired = -1 if self._label_ids else e.getIdNumber()
                     eid, number = self._new_id(etype, label, desired, taken)
                     taken[eid] = number
@@ -403,17 +404,17 @@ class WorldModel:
                     e._id = eid
                     self._parse(e, "add")
                     where = f"add {e.printState()}"
-                    etype = self._check.check_type(e.type, where)
-                    label = self._check.label(e, where)
-                    props = self._check.make_props(e, where)
-                    rels = self._check.make_relations(e, eid, self_ids, where, taken)
+                    etype = check.check_type(e.type, where)
+                    label = check.label(e, where)
+                    props = check.make_props(e, where)
+                    rels = check.make_relations(e, eid, self_ids, where, taken)
                     rec = SceneRecord(eid, etype, label, props)
                     if props.get(_TEMPLATE) and props[_TEMPLATE].values:
                         target = self._names.safe_canon(props[_TEMPLATE].values[0])
-                        if target and self._check.is_ontology_individual(target):
+                        if target and check.is_ontology_individual(target):
                             rels.append((eid, self._names.canon(_HAS_TEMPLATE), target))
                     prepared.append((rec, rels))
-                self._check.check_acyclic([r for _, rels in prepared for r in rels], "add")
+                check.check_acyclic([r for _, rels in prepared for r in rels], "add")
                 entries = [{"op": "add", "e": record_json(rec, rels)} for rec, rels in prepared]
                 for entry in entries:
                     self._journal(entry)
@@ -424,14 +425,14 @@ class WorldModel:
             added_rels = []
             for rec, _rels in prepared:
                 rec.triples = self._mirror.triples(rec.id, rec.type, rec.label, rec.props)
-                self._index.add(rec)
+                index.add(rec)
                 if taken[rec.id] >= 0:
                     self._ids.commit(taken[rec.id])
             for _rec, rels in prepared:
                 for r in rels:
-                    if self._index.link(*r):
+                    if index.link(*r):
                         added_rels.append(r)
-            result = [self._index.element(rec) for rec, _ in prepared]
+            result = [index.element(rec) for rec, _ in prepared]
             for entry in entries:
                 self._journaled(entry)
             self._notify_relations(added_rels, (), author)
@@ -446,35 +447,36 @@ class WorldModel:
     def update_elements(self, elements: Iterable[Element], author: str = "") -> list[Element]:
         """Update several elements, all or none (see :meth:`update_element`)."""
         with self.lock:
+            index, check = self._index, self._check
             prepared = []
             for e in elements:
                 where = f"update {e.printState()}"
-                rec = self._index.record(e.id, f"{where}: ")
+                rec = index.record(e.id, f"{where}: ")
                 self._parse(e, "update")
-                etype = self._check.check_type(e.type, where)
-                label = self._check.label(e, where)
-                props = self._check.make_props(e, where)
-                rels = self._check.make_relations(e, rec.id, {SELF, rec.id, e.id}, where)
+                etype = check.check_type(e.type, where)
+                label = check.label(e, where)
+                props = check.make_props(e, where)
+                rels = check.make_relations(e, rec.id, {SELF, rec.id, e.id}, where)
                 prepared.append((SceneRecord(rec.id, etype, label, props), rels))
-            removed_now = [r for new, rels in prepared for r in self._index.relations_of(new.id) if r not in set(rels)]
-            self._check.check_acyclic([r for _, rels in prepared for r in rels], "update", removed_now)
+            removed_now = [r for new, rels in prepared for r in index.relations_of(new.id) if r not in set(rels)]
+            check.check_acyclic([r for _, rels in prepared for r in rels], "update", removed_now)
             entries = [{"op": "update", "e": record_json(new, rels)} for new, rels in prepared]
             for entry in entries:
                 self._journal(entry)
             added, removed, stored = [], [], []
             for new, rels in prepared:
-                old = self._index.records[new.id]
+                old = index.records[new.id]
                 new.triples = self._mirror.triples(new.id, new.type, new.label, new.props)
-                self._index.replace(old, new)
+                index.replace(old, new)
                 wanted = dict.fromkeys(rels)
-                for r in self._index.relations_of(new.id):
-                    if r not in wanted and self._index.unlink(*r):
+                for r in index.relations_of(new.id):
+                    if r not in wanted and index.unlink(*r):
                         removed.append(r)
                 for r in wanted:
-                    if self._index.link(*r):
+                    if index.link(*r):
                         added.append(r)
                 stored.append(new)
-            result = [self._index.element(rec) for rec in stored]
+            result = [index.element(rec) for rec in stored]
             for entry in entries:
                 self._journaled(entry)
             self._notify_relations(added, removed, author)
@@ -492,6 +494,7 @@ class WorldModel:
     def update_properties_many(self, elements: Iterable[Element], author: str = "", reasoner=None) -> list[Element]:
         """:meth:`update_properties` for several elements, all or none."""
         with self.lock:
+            index, check = self._index, self._check
             keys = None
             if reasoner not in (None, ""):
                 r = self.get_reasoner(reasoner) if isinstance(reasoner, str) else reasoner
@@ -503,10 +506,10 @@ class WorldModel:
             prepared = []
             for e in elements:
                 where = f"update_properties {e.printState()}"
-                rec = self._index.record(e.id, f"{where}: ")
+                rec = index.record(e.id, f"{where}: ")
                 self._parse(e, "update")
-                label = self._check.label(e, where)
-                props = self._check.make_props(e, where)
+                label = check.label(e, where)
+                props = check.make_props(e, where)
                 if keys is not None:
                     merged = {k: p for k, p in rec.props.items() if k not in keys}
                     merged.update((k, p) for k, p in props.items() if k in keys)
@@ -518,10 +521,10 @@ class WorldModel:
             for entry in entries:
                 self._journal(entry)
             for new in prepared:
-                old = self._index.records[new.id]
+                old = index.records[new.id]
                 new.triples = self._mirror.triples(new.id, new.type, new.label, new.props)
-                self._index.replace(old, new)
-            result = [self._index.element(rec) for rec in prepared]
+                index.replace(old, new)
+            result = [index.element(rec) for rec in prepared]
             for entry in entries:
                 self._journaled(entry)
             self._notify("update", result, None, author)
@@ -542,20 +545,21 @@ class WorldModel:
             return self._remove(list(recs.values()), author, action, None)
 
     def _remove(self, recs, author, action, announced):
+        index = self._index
         if not self._label_ids and any(rec.id == SCENE_ROOT for rec in recs):
             raise WorldModelError(f"{action}: the scene root {SCENE_ROOT} cannot be removed (reset or load the scene "
                                   "instead)")
-        elements = [self._index.element(rec) for rec in recs]
+        elements = [index.element(rec) for rec in recs]
         for e in elements:
             self._parse(e, "remove")
         entry = {"op": "remove", "ids": [rec.id for rec in recs]}
         self._journal(entry)
         removed = []
         for rec in recs:
-            for r in self._index.relations_of(rec.id):
-                if self._index.unlink(*r, mirror=r[0] != rec.id):
+            for r in index.relations_of(rec.id):
+                if index.unlink(*r, mirror=r[0] != rec.id):
                     removed.append(r)
-            self._index.remove(rec)
+            index.remove(rec)
             self._ids.release(rec.id)
         self._journaled(entry)
         self._notify_relations((), removed, author)
@@ -571,37 +575,39 @@ class WorldModel:
     def remove_recursive_many(self, ids: Iterable, author: str = "", rel_filter: str = "skiros:sceneProperty",
                               type_filter: str = "") -> list[Element]:
         with self.lock:
+            index = self._index
             order, requested = {}, []
             for x in ids:
                 eid = x.id if isinstance(x, Element) else x
-                rec = self._index.record(eid, "remove_recursive: ")
-                requested.append(self._index.element(rec))
+                rec = index.record(eid, "remove_recursive: ")
+                requested.append(index.element(rec))
                 for i in self.get_recursive_ids(rec.id, rel_filter, type_filter):
                     order[i] = None
-            recs = [self._index.records[i] for i in order]
+            recs = [index.records[i] for i in order]
             return self._remove(recs, author, "remove_recursive", requested)
 
     def set_relation(self, src: str, pred: str, dst: str, value: bool = True, author: str = "") -> bool:
         """Add (value True) or remove a relation between two elements. Returns whether the context changed.
         Raises WorldModelError: unknown element or predicate, or a spatial relation that would make a cycle."""
         with self.lock:
+            index, check = self._index, self._check
             where = f"set_relation {src}-{pred}-{dst}"
-            p = self._check.check_predicate(pred, where)
-            s = self._index.record(src, f"{where}: ").id
+            p = check.check_predicate(pred, where)
+            s = index.record(src, f"{where}: ").id
             d = self._names.canon(dst, f"{where}: object")
-            if d not in self._index.records and not self._check.is_ontology_individual(d):
+            if d not in index.records and not check.is_ontology_individual(d):
                 raise WorldModelError(f"{where}: unknown element id {dst!r} (not in the context {self.context_id!r})")
-            exists = d in self._index.out.get(s, {}).get(p, ())
+            exists = index.has_relation(s, p, d)
             if exists == bool(value):
                 return False
             if value:
-                self._check.check_acyclic([(s, p, d)], where)
+                check.check_acyclic([(s, p, d)], where)
             entry = {"op": "rel", "r": [s, p, d], "v": bool(value)}
             self._journal(entry)
             if value:
-                self._index.link(s, p, d)
+                index.link(s, p, d)
             else:
-                self._index.unlink(s, p, d)
+                index.unlink(s, p, d)
             self._journaled(entry)
             self._notify("add" if value else "remove", [], {"src": s, "type": p, "dst": d}, author)
             return True
