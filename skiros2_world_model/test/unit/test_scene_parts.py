@@ -2,30 +2,23 @@
 cache, the record JSON form, the file checks and journal replay. The store as a whole is tested in
 test_world_model.py and test_store_validation.py."""
 
-import os
-
 import pytest
 
 from skiros2_world_model.core.element_validation import ElementValidator
 from skiros2_world_model.core.errors import WorldModelError
 from skiros2_world_model.core.id_numbers import IdNumbers
 from skiros2_world_model.core.journal_replay import replay_record
-from skiros2_world_model.core.ontology import Ontology
 from skiros2_world_model.core.scene_file import check_file_acyclic
 from skiros2_world_model.core.scene_index import SceneIndex
 from skiros2_world_model.core.scene_names import SceneNames
 from skiros2_world_model.core.scene_records import SceneRecord, props_from_json, props_json, stored_property
 
-OWL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "skiros2", "skiros2", "owl")
 SPATIAL = frozenset({"skiros:contain", "skiros:hasA"})
 
 
-@pytest.fixture(scope="module")
-def onto():
-    o = Ontology()
-    o.load_directory(OWL_DIR)
-    o.refresh_hierarchy()
-    return o
+@pytest.fixture
+def onto(project_ontology):
+    return project_ontology
 
 
 @pytest.fixture
