@@ -10,10 +10,21 @@ OWL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "skiros2", "
 """The project's ontologies (``skiros2/owl``)."""
 
 
-@pytest.fixture(scope="module")
-def project_ontology() -> Ontology:
-    """The project's ontologies, loaded once per test module with their class and property hierarchies."""
+def load_project_ontology() -> Ontology:
+    """A new Ontology with the project's ontologies and their class and property hierarchies."""
     onto = Ontology()
     onto.load_directory(OWL_DIR)
     onto.refresh_hierarchy()
     return onto
+
+
+@pytest.fixture(scope="module")
+def project_ontology() -> Ontology:
+    """The project's ontologies, loaded once per test module (a test that changes them takes its own)."""
+    return load_project_ontology()
+
+
+@pytest.fixture
+def fresh_project_ontology() -> Ontology:
+    """The project's ontologies, loaded for this test alone."""
+    return load_project_ontology()

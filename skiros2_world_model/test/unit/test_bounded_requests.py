@@ -2,7 +2,6 @@
 the stores themselves (no ROS): SPARQL within a time and row budget, SERVICE and FROM refused, the advisory lock
 with an owner and a lease, and caches that keep nothing of unknown names or of large values."""
 
-import os
 import socket
 import threading
 
@@ -10,17 +9,13 @@ import pytest
 
 from skiros2_common.core.world_element import Element
 from skiros2_world_model.core.advisory_lock import AdvisoryLock
-from skiros2_world_model.core.ontology import Ontology, OntologyError, QueryBudget
+from skiros2_world_model.core.ontology import OntologyError, QueryBudget
 from skiros2_world_model.core.world_model import SCENE_ROOT, WorldModel, WorldModelError
-
-OWL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "skiros2", "skiros2", "owl")
 
 
 @pytest.fixture(scope="module")
-def onto():
-    o = Ontology()
-    o.load_directory(OWL_DIR)
-    o.refresh_hierarchy()
+def onto(project_ontology):
+    o = project_ontology
     o.budget = QueryBudget(seconds=0.5, rows=500)
     return o
 

@@ -4,7 +4,6 @@ finite, a scene file has its root. Each class is tested with several members; a 
 whatever is accepted survives a save/load round trip and a journal snapshot."""
 
 import math
-import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -12,18 +11,12 @@ from hypothesis import strategies as st
 
 from skiros2_common.core.world_element import Element
 from skiros2_world_model.core.journal import Journal
-from skiros2_world_model.core.ontology import Ontology
 from skiros2_world_model.core.world_model import SCENE_ROOT, WorldModel, WorldModelError
-
-OWL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "skiros2", "skiros2", "owl")
 
 
 @pytest.fixture(scope="module")
-def onto():
-    o = Ontology()
-    o.load_directory(OWL_DIR)
-    o.refresh_hierarchy()
-    return o
+def onto(project_ontology):
+    return project_ontology
 
 
 @pytest.fixture

@@ -1,7 +1,6 @@
 """Unit tests of the scene store (skiros2_world_model.core.world_model): no ROS master."""
 
 import math
-import os
 import threading
 
 import pytest
@@ -10,18 +9,12 @@ from rdflib import Literal, URIRef
 
 from skiros2_common.core.discrete_reasoner import DiscreteReasoner
 from skiros2_common.core.world_element import Element
-from skiros2_world_model.core.ontology import Ontology
 from skiros2_world_model.core.world_model import SCENE_ROOT, WorldModel, WorldModelError
-
-OWL_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "skiros2", "skiros2", "owl")
 
 
 @pytest.fixture
-def onto():
-    o = Ontology()
-    o.load_directory(OWL_DIR)
-    o.refresh_hierarchy()
-    return o
+def onto(fresh_project_ontology):
+    return fresh_project_ontology
 
 
 @pytest.fixture
