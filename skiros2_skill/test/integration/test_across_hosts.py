@@ -97,10 +97,7 @@ def finished(proc, timeout=LONG):
 def stack(tmp_path_factory):
     from skiros2_common import testing_netns
 
-    if os.geteuid() != 0:
-        pytest.skip("network namespaces need root (ip netns add); CI runs the tests as root")
-    reason = testing_netns.unavailable_reason()
-    assert reason is None, f"this machine refuses network namespaces: {reason}"
+    testing_netns.require_namespaces()  # skips where impossible by nature (not root, a chroot); CI runs them as root
     base = tmp_path_factory.mktemp("hosts")
     workspace = base / "workspace"
     workspace.mkdir()

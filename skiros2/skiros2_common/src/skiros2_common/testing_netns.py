@@ -15,8 +15,10 @@ own interface down instead: its routes go and its sends fail at once with "Netwo
 ``close()`` stops every process started here (by PID), kills what is left in the namespaces and deletes them;
 a new network also removes what a killed test run left behind (its namespaces are named after its PID).
 
-Needs root and iproute2 (``ip``); :func:`unavailable_reason` says why not, :class:`NetnsUnavailable` is raised
-with the kernel's answer when a namespace cannot be made.
+Needs root, iproute2 (``ip``) and a root directory that is a mount point (``ip netns exec`` makes the host's
+mount namespace a slave of ``/``: in a chroot, such as ``shared/tools/fresh-debian.sh`` makes, it cannot);
+:func:`unavailable_reason` says why not, :class:`NetnsUnavailable` is raised with the kernel's answer when a
+namespace cannot be made, and :func:`require_namespaces` is what test fixtures call.
 
 .. code-block:: python
 
@@ -61,10 +63,30 @@ def _ip(*args, check=True):
     return out
 
 
-def unavailable_reason():
-    """Why network namespaces cannot be used here (a sentence), or None when they can."""
+def root_is_mount_point():
+    """Whether this process's ``/`` is a mount point (False in a chroot into a plain directory)."""
+    try:
+        with open("/proc/self/mountinfo") as f:
+            return any(line.split()[4] == "/" for line in f if len(line.split()) > 4)
+    except OSError:
+        return False
+
+
+def _machine_reason():
+    """Why this machine cannot have network namespaces by its nature (a sentence), or None."""
     if os.geteuid() != 0:
         return "network namespaces need root (`ip netns add` is refused to other users)"
+    if not root_is_mount_point():
+        return ("`/` is not a mount point here (a chroot): `ip netns exec` cannot make its mount namespace; "
+                "run these tests on a machine, VM or container root")
+    return None
+
+
+def unavailable_reason():
+    """Why network namespaces cannot be used here (a sentence), or None when they can."""
+    reason = _machine_reason()
+    if reason is not None:
+        return reason
     if shutil.which("ip") is None:
         return "the `ip` command is missing: install iproute2"
     name = f"{PREFIX}-{os.getpid()}-probe"
@@ -74,6 +96,18 @@ def unavailable_reason():
         return str(exc)
     _ip("netns", "del", name, check=False)
     return None
+
+
+def require_namespaces():
+    """For test fixtures: skips the test where this machine cannot have network namespaces by its nature (not
+    root; a chroot), fails it (AssertionError with the kernel's answer) where they should work but are refused."""
+    import pytest
+
+    reason = _machine_reason()
+    if reason is not None:
+        pytest.skip(reason)
+    reason = unavailable_reason()
+    assert reason is None, f"this machine refuses network namespaces: {reason}"
 
 
 def _pid_alive(pid):

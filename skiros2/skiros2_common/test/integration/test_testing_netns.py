@@ -30,10 +30,7 @@ while True:
 def net(tmp_path):
     from skiros2_common import testing_netns
 
-    if os.geteuid() != 0:
-        pytest.skip("network namespaces need root (ip netns add); CI runs the tests as root")
-    reason = testing_netns.unavailable_reason()
-    assert reason is None, f"this machine refuses network namespaces: {reason}"
+    testing_netns.require_namespaces()  # skips where impossible by nature (not root, a chroot); CI runs them as root
     network = testing_netns.VirtualNetwork(["host-a", "host-b"], str(tmp_path), advertise={"host-b": "hostname"})
     try:
         yield network.create()
@@ -93,8 +90,7 @@ def test_the_master_runs_on_its_host_and_answers_from_the_other(net):
 def test_close_stops_the_processes_and_removes_the_namespaces(tmp_path):
     from skiros2_common import testing_netns
 
-    if os.geteuid() != 0:
-        pytest.skip("network namespaces need root (ip netns add); CI runs the tests as root")
+    testing_netns.require_namespaces()
     network = testing_netns.VirtualNetwork(["host-x"], str(tmp_path)).create()
     proc = network.host("host-x").start(["sleep", "600"], "sleeper")
     netns = network.host("host-x").netns
