@@ -1,4 +1,5 @@
-"""The ROS side without a ROS master: progress encoding (byte-identical to genpy), SkillHolder serialization,
+"""The ROS side without a ROS master: progress encoding (byte-identical to genpy) and decoding (equal to genpy's),
+SkillHolder serialization,
 the SkillManager (core) on the in-process world model, the CLI's value parsing."""
 
 import io
@@ -69,6 +70,112 @@ def test_the_progress_encoder_writes_the_bytes_genpy_writes(manager):
     assert msgs.TreeProgress().deserialize(out.getvalue()).progress == []
     with_params = tree_progress(task, "/test_robot", with_params=True)
     assert any(p.params for p in with_params.progress)
+
+
+def _serialized(msg):
+    out = io.BytesIO()
+    msg.serialize(out)
+    return out.getvalue()
+
+
+def _decoded_both_ways(data):
+    """(genpy's TreeProgress, the DecodedTreeProgress decoder's) of the same bytes."""
+    import skiros2_msgs.msg as msgs
+    from skiros2_skill.ros.progress import DecodedTreeProgress
+
+    return msgs.TreeProgress().deserialize(data), DecodedTreeProgress().deserialize(data)
+
+
+def _assert_same_fields(reference, decoded):
+    import skiros2_msgs.msg as msgs
+
+    assert type(decoded) is msgs.TreeProgress
+    assert len(decoded.progress) == len(reference.progress)
+    for ref, got in zip(reference.progress, decoded.progress, strict=True):
+        assert type(got) is msgs.SkillProgress
+        for field in msgs.SkillProgress.__slots__:
+            if field == "params":
+                assert [type(p) for p in got.params] == [msgs.Param] * len(ref.params)
+                assert [p.param for p in got.params] == [p.param for p in ref.params]
+                assert isinstance(got.params, list)
+            else:
+                assert getattr(got, field) == getattr(ref, field), field
+                assert type(getattr(got, field)) is type(getattr(ref, field)), field
+    assert decoded == reference and str(decoded) == str(reference)
+
+
+def test_the_progress_decoder_gives_what_genpy_gives_for_a_real_task(manager):
+    from skiros2_skill.ros.progress import ProgressEncoder, tree_progress
+
+    tid = manager.add_task([holder(manager, "bench_tree", Groups=2, Width=3), holder(manager, "hold")])
+    task = manager.tasks[tid]
+    encoder = ProgressEncoder("/test_robot")
+    for _ in range(4):  # before the first tick, then running: the constant parts come from the cache
+        reference, decoded = _decoded_both_ways(encoder.encode(task))
+        _assert_same_fields(reference, decoded)
+        assert decoded.progress[0].task_id == tid and decoded.progress[0].parent_id == -1
+        task.tick_once()
+        task.tick()
+    with_params = _serialized(tree_progress(task, "/test_robot", with_params=True))
+    reference, decoded = _decoded_both_ways(with_params)
+    assert any(p.params for p in decoded.progress)
+    _assert_same_fields(reference, decoded)
+    # the decoded messages are independent: changing one changes no later one
+    decoded.progress[1].params.clear()
+    decoded.progress[1].label = "changed"
+    again = _decoded_both_ways(with_params)[1]
+    assert again.progress[1].params and again.progress[1].label == reference.progress[1].label
+
+
+def test_the_progress_decoder_gives_what_genpy_gives_for_random_messages():
+    import random
+
+    import skiros2_msgs.msg as msgs
+
+    rng = random.Random(7)
+    alphabet = "abc/_:|- éü→漢字🤖\"'\n"
+
+    def text():
+        return "".join(rng.choice(alphabet) for _ in range(rng.randrange(0, 12)))
+
+    def node():
+        return msgs.SkillProgress(
+            text(), rng.randint(-32768, 32767), rng.randint(-32768, 32767), text(), rng.randint(-32768, 32767),
+            text(), text(), [msgs.Param(text()) for _ in range(rng.choice((0, 0, 1, 3)))], text(), rng.randint(0, 5),
+            rng.randint(-32768, 32767), rng.uniform(-1e6, 1e6), rng.choice((0.0, -0.0, 1e-40, 3.4e38, 0.1)), text())
+
+    messages = [msgs.TreeProgress(progress=[])] + [msgs.TreeProgress(progress=[node() for _ in range(rng.randrange(1, 9))])
+                                                   for _ in range(200)]
+    for msg in messages * 2:   # the second round decodes from the cache
+        _assert_same_fields(*_decoded_both_ways(_serialized(msg)))
+
+
+def test_the_progress_decoder_replaces_bad_utf8_and_rejects_short_buffers():
+    import genpy
+
+    import skiros2_msgs.msg as msgs
+
+    data = _serialized(msgs.TreeProgress(progress=[msgs.SkillProgress(label="xy", progress_message="ok")]))
+    bad = data.replace(b"xy", b"\xff\xfe")
+    reference, decoded = _decoded_both_ways(bad)
+    assert decoded.progress[0].label == reference.progress[0].label == "\ufffd\ufffd"
+    for cut in (3, 10, len(data) - 1):
+        with pytest.raises(genpy.DeserializationError):
+            _decoded_both_ways(data[:cut])[1]
+
+
+def test_the_progress_decoder_cache_is_bounded():
+    import skiros2_msgs.msg as msgs
+    from skiros2_skill.ros.progress import ProgressDecoder
+
+    decoder = ProgressDecoder(limit=50)
+    sizes = []
+    for i in range(500):
+        msg = msgs.TreeProgress(progress=[msgs.SkillProgress(task_id=i, id=k, label=f"n{k}") for k in range(3)])
+        nodes = decoder.decode(_serialized(msg))
+        assert [(p.task_id, p.id, p.label) for p in nodes] == [(i, k, f"n{k}") for k in range(3)]
+        sizes.append(len(decoder))
+    assert max(sizes) <= 50 + 3 and sizes[-1] >= 3
 
 
 def test_i16_wraps_ids_into_the_message_range():

@@ -8,6 +8,12 @@ Two ways to the same bytes on the wire:
   at each tick: a third to a fifth of the cost of building and serializing genpy messages, which matters at 20
   tasks x 30 nodes x 25 Hz. :class:`RawTreeProgress` carries those bytes through ``rospy.Publisher.publish``.
 
+On the receiving side, :class:`DecodedTreeProgress` is the message class a ``~monitor`` subscriber gives rospy
+(same ``_type`` and ``_md5sum``): its ``deserialize`` (:class:`ProgressDecoder`) decodes each node's constant fields
+once, keyed by their bytes, and per message only state, code, times and message, building the SkillProgress and
+Param instances without genpy's generic ``__init__``: half the time of genpy's own. Callbacks get a plain
+TreeProgress, equal to the one genpy would have decoded.
+
 Both read the tree through ``Task.snapshot()`` (root first, parents before children). :class:`ProgressPublisher`
 publishes them for a skill manager: ``~monitor`` after each tick of a task, ``~tick_rate`` after each tick loop,
 and ``~set_debug`` switches the parameters into the messages.
@@ -15,13 +21,17 @@ and ``~set_debug`` switches the parameters into the messages.
 
 from __future__ import annotations
 
+import codecs
 import struct
+
+import genpy
 
 import skiros2_common.ros.utils as utils
 import skiros2_common.tools.logger as log
 import skiros2_msgs.msg as msgs
 
-__all__ = ["ProgressEncoder", "ProgressPublisher", "RawTreeProgress", "i16", "snapshot_to_msg", "tree_progress"]
+__all__ = ["DecodedTreeProgress", "ProgressDecoder", "ProgressEncoder", "ProgressPublisher", "RawTreeProgress", "i16",
+           "snapshot_to_msg", "tree_progress"]
 
 _TAG = "SkillManager"
 
@@ -119,6 +129,121 @@ class ProgressEncoder:
     def message(self, task):
         """A RawTreeProgress of ``task`` to publish."""
         return RawTreeProgress(self.encode(task))
+
+
+class ProgressDecoder:
+    """Decodes serialized TreeProgress messages into SkillProgress lists, caching each node's constant part.
+
+    The constant part of a node (robot, task_id, id, parent_label, parent_id, type, label, params, processor) is
+    located by its length fields, and decoded only the first time its bytes are seen; ``limit`` bounds the cache
+    (it is emptied when full). Thread-safe (a lost race decodes a part twice).
+    """
+
+    def __init__(self, limit=_CACHE_LIMIT):
+        self._limit = limit
+        self._constants = {}   # the constant part's bytes -> its decoded fields (a tuple)
+
+    def __len__(self):
+        return len(self._constants)
+
+    def decode(self, data):
+        """The SkillProgress list of a serialized TreeProgress (``genpy.DeserializationError`` when malformed)."""
+        try:
+            return self._decode(data)
+        except (struct.error, ValueError) as exc:
+            raise genpy.DeserializationError(exc) from None
+
+    def _decode(self, data):
+        codecs.lookup_error("rosmsg").msg_type = msgs.TreeProgress._type
+        constants = self._constants
+        if len(constants) > self._limit:
+            constants.clear()
+        u32 = _U32.unpack_from
+        dynamic = _DYNAMIC.unpack_from
+        new = object.__new__
+        node_class = msgs.SkillProgress
+        size = len(data)
+        (count,) = u32(data, 0)
+        pos = 4
+        nodes = []
+        append = nodes.append
+        for _ in range(count):
+            start = pos
+            pos += 4 + u32(data, pos)[0] + 4         # robot, task_id, id
+            pos += 4 + u32(data, pos)[0] + 2         # parent_label, parent_id
+            pos += 4 + u32(data, pos)[0]             # type
+            pos += 4 + u32(data, pos)[0]             # label
+            (n_params,) = u32(data, pos)
+            pos += 4
+            for _ in range(n_params):
+                pos += 4 + u32(data, pos)[0]
+            pos += 4 + u32(data, pos)[0]             # processor
+            if pos > size:
+                raise ValueError(f"buffer too short: {size} bytes")
+            key = data[start:pos]
+            fields = constants.get(key)
+            if fields is None:
+                fields = constants[key] = _decode_constants(key)
+            p = new(node_class)
+            (p.robot, p.task_id, p.id, p.parent_label, p.parent_id, p.type, p.label, params, p.processor) = fields
+            p.params = [_param(text) for text in params] if params else []
+            p.state, p.progress_code, p.progress_period, p.progress_time = dynamic(data, pos)
+            (length,) = u32(data, pos + 12)
+            pos += 16
+            end = pos + length
+            if end > size:
+                raise ValueError(f"buffer too short: {size} bytes")
+            p.progress_message = data[pos:end].decode("utf-8", "rosmsg")
+            pos = end
+            append(p)
+        return nodes
+
+
+def _param(text):
+    param = object.__new__(msgs.Param)
+    param.param = text
+    return param
+
+
+def _decode_constants(data):
+    """The constant fields of one node from their bytes (see :class:`ProgressDecoder`)."""
+    u32 = _U32.unpack_from
+    pos = 0
+
+    def string():
+        nonlocal pos
+        (length,) = u32(data, pos)
+        pos += 4 + length
+        return data[pos - length:pos].decode("utf-8", "rosmsg")
+
+    robot = string()
+    task_id, node_id = _I16X2.unpack_from(data, pos)
+    pos += 4
+    parent_label = string()
+    (parent_id,) = _I16.unpack_from(data, pos)
+    pos += 2
+    node_type = string()
+    label = string()
+    (n_params,) = u32(data, pos)
+    pos += 4
+    params = tuple(string() for _ in range(n_params))
+    processor = string()
+    return robot, task_id, node_id, parent_label, parent_id, node_type, label, params, processor
+
+
+_DECODER = ProgressDecoder()
+
+
+class DecodedTreeProgress(msgs.TreeProgress):
+    """The TreeProgress class to give ``rospy.Subscriber`` instead of ``skiros2_msgs.msg.TreeProgress`` (same
+    ``_type`` and ``_md5sum``): its ``deserialize`` is :class:`ProgressDecoder`'s (one cache for the process), and
+    returns a plain ``skiros2_msgs.msg.TreeProgress`` (rospy hands the callbacks what ``deserialize`` returns), so
+    that callbacks see exactly the class genpy would give them."""
+
+    def deserialize(self, str):  # noqa: A002 - genpy's parameter name
+        msg = object.__new__(msgs.TreeProgress)
+        msg.progress = _DECODER.decode(str)
+        return msg
 
 
 class ProgressPublisher:
