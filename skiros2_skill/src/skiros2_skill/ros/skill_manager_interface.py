@@ -32,6 +32,7 @@ from skiros2_common.core.utils import with_prefix
 from skiros2_common.core.vocabulary import Progress
 from skiros2_common.ros.graph import wait_for_subscription
 
+from .progress import DecodedTreeProgress
 from .utils import SkillHolder
 
 __all__ = ["SkillManagerError", "SkillManagerInterface"]
@@ -89,7 +90,8 @@ class SkillManagerInterface:
         self._get_skills = rospy.ServiceProxy(self._name + "/get_skills", srvs.ResourceGetDescriptions)
         self._command = rospy.ServiceProxy(self._name + "/command", srvs.SkillCommand)
         self._debug_pub = rospy.Publisher(self._name + "/set_debug", Bool, queue_size=1, latch=True)
-        self._monitor_sub = rospy.Subscriber(self._name + "/monitor", msgs.TreeProgress, self._on_progress,
+        # DecodedTreeProgress: a faster decoder of the same message type (the callbacks get plain TreeProgress)
+        self._monitor_sub = rospy.Subscriber(self._name + "/monitor", DecodedTreeProgress, self._on_progress,
                                              queue_size=100)
         self._tick_sub = rospy.Subscriber(self._name + "/tick_rate", Empty, self._on_tick, queue_size=100)
         self.get_skill_list(update=True)
