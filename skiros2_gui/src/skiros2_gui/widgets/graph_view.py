@@ -216,7 +216,8 @@ class GraphView(QGraphicsView):
         if shown == box.shown:
             return
         fill, text = LOST_COLOURS if lost else STATE_COLOURS.get(node.state, STATE_COLOURS[4])
-        if box.shown is None or box.shown[2:4] != shown[2:4]:
+        old = box.shown
+        if old is None or old[2:4] != shown[2:4]:
             box.frame.setBrush(QBrush(QColor(fill)))
             selected = node.id == self.selected
             box.frame.setPen(QPen(QColor("#2f6fd0"), 3.0) if selected else QPen(QColor(text).lighter(140), 1.2))
@@ -224,10 +225,14 @@ class GraphView(QGraphicsView):
                 if item is not None:
                     item.setBrush(QBrush(QColor(text)))
         box.shown = shown
+        # only the texts that changed: each setText repaints its item (most ticks change the time alone)
         w = box.size[0] - 2 * PAD
-        box.label.setText(self._metrics.elidedText(node.label, Qt.ElideRight, w))
-        box.info.setText(self._small_metrics.elidedText(self._info_text(node), Qt.ElideRight, w))
-        box.message.setText(self._small_metrics.elidedText(node.message, Qt.ElideRight, w))
+        if old is None or old[0] != shown[0]:
+            box.label.setText(self._metrics.elidedText(node.label, Qt.ElideRight, w))
+        if old is None or old[1:3] != shown[1:3] or old[4] != shown[4]:
+            box.info.setText(self._small_metrics.elidedText(self._info_text(node), Qt.ElideRight, w))
+        if old is None or old[5] != shown[5]:
+            box.message.setText(self._small_metrics.elidedText(node.message, Qt.ElideRight, w))
 
     # --- view ---------------------------------------------------------------------------------------
     def fit(self):
