@@ -1,7 +1,7 @@
 """Progress merged per task: the newest tree of each task, the change history of each node, nothing lost from a
 burst or from a message carrying several tasks (the original cut such batches short)."""
 
-from skiros2_gui.core.progress import NodeProgress, ProgressMerger
+from skiros2_gui.core.progress import NodeProgress, ProgressMerger, shown_fields, time_text
 
 
 def node(task, nid, parent, state=3, code=0, message="", label="n", robot="/r"):
@@ -67,3 +67,13 @@ def test_a_changed_node_set_is_reported_for_the_log():
     update = merger.feed("/r", grown)[0]
     assert update.ids == [10, 11, 12]
     assert list(merger.get(("/r", 10)).nodes) == [10, 11, 12]
+
+
+def test_time_text_tenths_for_the_first_ten_seconds_then_whole_seconds():
+    assert [time_text(t) for t in (0.0, 0.26, 9.94, 10.0, 12.96, 600.4)] == \
+        ["0.0 s", "0.3 s", "9.9 s", "10 s", "12 s", "600 s"]
+    assert time_text(float("nan")) == "nan s" and time_text(float("inf")) == "inf s"  # shown, never raised
+    # a long-running node is drawn again once a second, not at every repaint
+    long_running = [node(1, 2, 1)._replace(progress_time=20.0 + k / 10) for k in range(10)]
+    assert len({shown_fields(n, False) for n in long_running}) == 1
+    assert shown_fields(long_running[0], False) != shown_fields(long_running[0], True)

@@ -12,11 +12,13 @@ trees (the original skill manager sent those), all end up in the trees.
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
 import time
 import typing
 
-__all__ = ["NodeProgress", "ProgressMerger", "STATE_NAMES", "TaskProgress", "TaskUpdate", "state_name"]
+__all__ = ["NodeProgress", "ProgressMerger", "STATE_NAMES", "TaskProgress", "TaskUpdate", "shown_fields", "state_name",
+           "time_text"]
 
 SUCCESS, FAILURE, RUNNING, IDLE = 1, 2, 3, 4
 STATE_NAMES = {SUCCESS: "Success", FAILURE: "Failure", RUNNING: "Running", IDLE: "Idle"}
@@ -24,6 +26,22 @@ STATE_NAMES = {SUCCESS: "Success", FAILURE: "Failure", RUNNING: "Running", IDLE:
 
 def state_name(state):
     return STATE_NAMES.get(state, f"State{state}")
+
+
+def time_text(seconds):
+    """A node's running time as the views show it: tenths of a second for its first 10 s, then whole seconds.
+
+    Each change of a text repaints its row or box; a long-running node's time then changes once a second,
+    not ten times (the repaint rate), which is most of the painting while many tasks run."""
+    if seconds >= 10 and math.isfinite(seconds):
+        return f"{int(seconds)} s"
+    return f"{seconds:.1f} s"
+
+
+def shown_fields(node, lost):
+    """What a view draws of a node: ``(label, processor, state, lost, time text, message)``; a view repaints the
+    parts of a node whose fields changed."""
+    return (node.label, node.processor, node.state, lost, time_text(node.progress_time), node.message)
 
 
 class NodeProgress(typing.NamedTuple):

@@ -25,7 +25,7 @@ from python_qt_binding.QtWidgets import (
 )
 
 from skiros2_gui.core.graph import LOST_COLOURS, STATE_COLOURS, layout_tree, to_dot
-from skiros2_gui.core.progress import state_name
+from skiros2_gui.core.progress import shown_fields, state_name, time_text
 
 __all__ = ["GraphPanel", "GraphView", "ExportError"]
 
@@ -145,7 +145,7 @@ class GraphView(QGraphicsView):
     @staticmethod
     def _info_text(node):
         kind = node.processor if node.processor else "primitive"
-        return f"{kind} · {state_name(node.state)} · {node.progress_time:.1f} s"
+        return f"{kind} · {state_name(node.state)} · {time_text(node.progress_time)}"
 
     def _rebuild(self):
         self._clear()
@@ -212,7 +212,7 @@ class GraphView(QGraphicsView):
 
     def _paint_box(self, box, node):
         lost = self.task.lost and not self.task.ended
-        shown = (node.label, node.processor, node.state, lost, round(node.progress_time, 1), node.message)
+        shown = shown_fields(node, lost)
         if shown == box.shown:
             return
         fill, text = LOST_COLOURS if lost else STATE_COLOURS.get(node.state, STATE_COLOURS[4])

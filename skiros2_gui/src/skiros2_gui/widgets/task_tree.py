@@ -8,7 +8,7 @@ from python_qt_binding.QtGui import QBrush, QColor, QFont
 from python_qt_binding.QtWidgets import QAbstractItemView, QHeaderView, QTreeWidget, QTreeWidgetItem
 
 from skiros2_gui.core.graph import LOST_COLOURS, STATE_COLOURS
-from skiros2_gui.core.progress import state_name
+from skiros2_gui.core.progress import shown_fields, state_name, time_text
 from skiros2_gui.resources import icon, processor_icon
 
 __all__ = ["TaskTreeWidget", "task_state_text"]
@@ -143,7 +143,7 @@ class TaskTreeWidget(QTreeWidget):
             item = t.nodes.get(nid)
             if item is None:
                 continue
-            shown = (node.label, node.processor, node.state, lost, round(node.progress_time, 1), node.message)
+            shown = shown_fields(node, lost)
             if t.shown.get(nid) == shown:
                 t.pending.pop(nid, None)
                 continue
@@ -157,7 +157,7 @@ class TaskTreeWidget(QTreeWidget):
 
     def _paint_node(self, t, nid, item, node, lost, shown=None):
         if shown is None:
-            shown = (node.label, node.processor, node.state, lost, round(node.progress_time, 1), node.message)
+            shown = shown_fields(node, lost)
         t.pending.pop(nid, None)
         old = t.shown.get(nid)
         t.shown[nid] = shown
@@ -172,7 +172,7 @@ class TaskTreeWidget(QTreeWidget):
             item.setBackground(1, fill)
             item.setForeground(1, text)
         if old is None or old[4] != shown[4]:
-            item.setText(2, f"{node.progress_time:.1f} s")
+            item.setText(2, shown[4])
         if old is None or old[5] != node.message:
             item.setText(3, node.message)
             item.setToolTip(3, node.message)
@@ -205,7 +205,7 @@ class TaskTreeWidget(QTreeWidget):
         t.item.setBackground(1, fill)
         t.item.setForeground(1, text)
         if root is not None:
-            t.item.setText(2, f"{root.progress_time:.1f} s")
+            t.item.setText(2, time_text(root.progress_time))
             message = "manager lost before the task ended" if task.lost and not task.ended else root.message
             t.item.setText(3, message)
 
