@@ -58,7 +58,8 @@ def start_ros_node(argv, name="skiros_gui"):
         try:
             rospy.init_node(name, anonymous=True, disable_signals=True, argv=argv)
         except Exception as exc:  # noqa: BLE001 - said in the log; the window shows "waiting for the master"
-            log.error(_TAG, f"Cannot start the ROS node: {exc}")
+            if not rospy.core.is_shutdown():  # else the window was closed while waiting for the master: nothing failed
+                log.error(_TAG, f"Cannot start the ROS node: {exc}")
 
     thread = threading.Thread(target=init, name="skiros_gui-init_node", daemon=True)
     thread.start()
@@ -270,8 +271,9 @@ def main(argv=None):
     keep_python_awake.timeout.connect(lambda: None)
     keep_python_awake.start(200)
     code = app.exec_()
+    clean = _shutdown_ros()
     print(f"skiros_gui: closed; settings saved to {store.path}", flush=True)
-    if not _shutdown_ros():
+    if not clean:
         # rospy is still trying to reach a master that never came: its shutdown would wait for it forever
         sys.stderr.flush()
         os._exit(code)
