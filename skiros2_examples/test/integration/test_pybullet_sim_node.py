@@ -60,7 +60,9 @@ class Clients:
         """(state, status text, result) of a goal sent and waited for."""
         import rospy
 
-        client.send_goal(goal)
+        from skiros2_common.ros.actions import send_goal
+
+        send_goal(client, goal)  # a goal refused at once: its result may come before actionlib stores the handle
         assert client.wait_for_result(rospy.Duration(timeout)), f"no result within {timeout} s"
         return client.get_state(), client.get_goal_status_text(), client.get_result()
 
@@ -162,9 +164,11 @@ def test_cancel_stops_the_base_where_it_is(robot):
     import rospy
     from move_base_msgs.msg import MoveBaseGoal
 
+    from skiros2_common.ros.actions import send_goal
+
     feedback = []
-    robot.base.send_goal(MoveBaseGoal(target_pose=pose_stamped("map", 3.0, 0.0, 0.0)),
-                         feedback_cb=lambda fb: feedback.append(fb.base_position.pose.position.x))
+    send_goal(robot.base, MoveBaseGoal(target_pose=pose_stamped("map", 3.0, 0.0, 0.0)),
+              feedback_cb=lambda fb: feedback.append(fb.base_position.pose.position.x))
     from skiros2_common.testing import wait_for
 
     assert wait_for(lambda: feedback and feedback[-1] > 0.3, 20), "the base does not move"

@@ -48,9 +48,10 @@ def test_e_cancel_during_planning_preempts_and_kills_the_planner(system, scene):
     from actionlib_msgs.msg import GoalStatus
 
     import skiros2_msgs.msg as msgs
+    from skiros2_common.ros.actions import send_goal
     from skiros2_common.testing import wait_for
 
-    system.client.send_goal(msgs.AssignTaskGoal(author="test", goals=_goal(scene)))
+    send_goal(system.client, msgs.AssignTaskGoal(author="test", goals=_goal(scene)))
     assert wait_for(lambda: planner_children(system.tm_dir), 30.0), system.output("tm")[-3000:]
     system.client.cancel_goal()
     assert system.client.wait_for_result(_seconds(30.0)), "no result after the cancel"
