@@ -14,6 +14,7 @@ import json
 import os
 import queue
 import signal
+import statistics
 import subprocess
 import sys
 import threading
@@ -157,6 +158,24 @@ class Example:
         for child in self._children:
             stop_process(child)
         self.proc.stop()
+
+
+def _assert_in_hand(distances):
+    """The recorder's distances from an object to the tool show it held all along (not pushed, not dropped).
+
+    They are tf samples of two publishers a few milliseconds apart while the robot moves about 5 m/s of wall
+    time, so one sample may be off by a few cm on a loaded machine (3.9 cm seen once): the median is judged
+    tightly, the worst sample loosely. A pushed object stays 4 cm or more from the tool (half the cube and a
+    finger), a dropped one is left behind (more than 20 cm)."""
+    assert distances and None not in distances, distances[:20]
+    assert statistics.median(distances) < 0.015 and max(distances) < 0.08, sorted(distances)[-20:]
+
+
+@pytest.fixture
+def assert_in_hand():
+    """``assert_in_hand(distances)``: see :func:`_assert_in_hand` (test modules cannot import conftest under
+    --import-mode=importlib)."""
+    return _assert_in_hand
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ import math
 import re
 
 
-def test_use_case_a_plans_runs_and_the_cube_ends_in_tray_b(sim_system):
+def test_use_case_a_plans_runs_and_the_cube_ends_in_tray_b(sim_system, assert_in_hand):
     system = sim_system()
     recorder = system.recorder("mobile_panda", "cube_red")
     run = system.runner(goal="(skiros:contain tray_b cube_red)")
@@ -28,10 +28,8 @@ def test_use_case_a_plans_runs_and_the_cube_ends_in_tray_b(sim_system):
     assert seen["container"][2] < seen["object"][2] < seen["container"][2] + 0.06, seen
     assert math.dist(seen["object"], seen["believed"]) < 0.01, seen
 
-    # it was carried, not pushed: in the hand all along from workstation A to B (3 cm: the robot moves about
-    # 5 m/s of wall time here, and tf samples of two publishers are a few milliseconds apart; dropped is > 20 cm)
+    # it was carried, not pushed: in the hand all along from workstation A to B
     where = record["where"]["cube_red"]
     held = dict((round(t, 2), d) for t, d in record["held"]["cube_red"])
-    carried = [held.get(round(t, 2)) for t, x, y, z in where if -0.6 < y < 0.6]
-    assert carried and all(d is not None and d < 0.03 for d in carried), carried[:20]
+    assert_in_hand([held.get(round(t, 2)) for t, x, y, z in where if -0.6 < y < 0.6])
     assert record["ticks"], "no tick of the skill manager was seen"

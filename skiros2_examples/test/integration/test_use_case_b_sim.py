@@ -38,7 +38,7 @@ def _in_safe_tray(system):
     assert math.dist(seen["object"], seen["believed"]) < 0.01, seen
 
 
-def test_the_force_hold_condition_stops_place_and_the_recovery_puts_the_cube_in_the_safe_tray(sim_system):
+def test_the_force_hold_condition_stops_place_and_the_recovery_puts_the_cube_in_the_safe_tray(sim_system, assert_in_hand):
     system = sim_system("obstacle:=true")
     recorder = system.recorder("mobile_panda", "cube_red")
     run = system.runner(goal="(skiros:contain tray_b cube_red)", mode="recover")
@@ -70,12 +70,11 @@ def test_the_force_hold_condition_stops_place_and_the_recovery_puts_the_cube_in_
     closed, _, _ = _first(progress, "gripper_close", state=1)
     reopened, _, _ = _first(progress, "gripper_open", state=3, after=failed)
     assert closed is not None and reopened is not None
-    held = _held_between(record, "cube_red", closed, reopened)
-    assert held and max(held) < 0.03, max(held)
+    assert_in_hand(_held_between(record, "cube_red", closed, reopened))
     _in_safe_tray(system)
 
 
-def test_a_stop_while_holding_puts_the_cube_down_in_the_safe_tray(sim_system):
+def test_a_stop_while_holding_puts_the_cube_down_in_the_safe_tray(sim_system, assert_in_hand):
     system = sim_system()
     recorder = system.recorder("mobile_panda", "cube_red")
     run = system.runner(goal="(skiros:contain tray_b cube_red)", mode="stop", stop_after=0.3)
@@ -92,6 +91,5 @@ def test_a_stop_while_holding_puts_the_cube_down_in_the_safe_tray(sim_system):
     put_down, _, _ = _first(progress, "put_down_safely", state=3)
     reopened, _, _ = _first(progress, "gripper_open", state=3, after=put_down or 0.0)
     assert closed is not None and put_down is not None and reopened is not None
-    held = _held_between(record, "cube_red", closed, reopened)
-    assert held and max(held) < 0.03, max(held)          # never dropped
+    assert_in_hand(_held_between(record, "cube_red", closed, reopened))  # never dropped
     _in_safe_tray(system)
