@@ -125,7 +125,7 @@ class LocalWorldModelInterface(WorldModelClient):
 
     @property
     def _shared_cache(self):
-        return self._hub.cache if self._hub.cache_enabled else None
+        return self._hub.active_cache
 
     @property
     def cache(self):

@@ -239,6 +239,11 @@ class MonitorHub:
         self._callbacks = {}
         self._lock = threading.Lock()
 
+    @property
+    def active_cache(self):
+        """The cache when any interface of the process keeps one (a change made there invalidates it), else None."""
+        return self.cache if self.cache_enabled else None
+
     def set_callback(self, token, cb):
         """Call ``cb(msg)`` for every message from now on (``cb`` None: stop); ``token`` names the client."""
         with self._lock:

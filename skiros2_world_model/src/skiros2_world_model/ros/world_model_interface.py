@@ -114,8 +114,7 @@ class WorldModelInterface(WorldModelClient, OntologyInterface):
 
     @property
     def _shared_cache(self):
-        """The process's cache when any interface of the process keeps one (changes made here invalidate it)."""
-        return self._hub.cache if self._hub.cache_enabled else None
+        return self._hub.active_cache
 
     @property
     def cache(self):
