@@ -35,9 +35,7 @@ skiros:second_arm a owl:NamedIndividual , rparts:ArmDevice .
 
 
 def child_env(master):
-    env = dict(master.env)
-    env["PYTHONPATH"] = LIB + os.pathsep + env.get("PYTHONPATH", "")
-    return env
+    return master.env_with_path(LIB)
 
 
 class Node:

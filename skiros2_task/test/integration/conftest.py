@@ -18,9 +18,7 @@ ACTION = "/tm/task_plan"
 
 
 def _env(master):
-    env = dict(master.env)
-    env["PYTHONPATH"] = os.pathsep.join([COMPAT_LIB, TASK_TEST_LIB, env.get("PYTHONPATH", "")])
-    return env
+    return master.env_with_path(COMPAT_LIB, TASK_TEST_LIB)
 
 
 class Nodes:

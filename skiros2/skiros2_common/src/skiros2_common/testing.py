@@ -83,6 +83,12 @@ class RosMaster:
         env.pop("ROS_HOSTNAME", None)
         return env
 
+    def env_with_path(self, *dirs):
+        """:attr:`env` with ``dirs`` first on PYTHONPATH (a test's skill library, for the nodes it starts)."""
+        env = self.env
+        env["PYTHONPATH"] = os.pathsep.join([*dirs, env.get("PYTHONPATH", "")])
+        return env
+
     def start(self, timeout=20.0, attempts=3):
         """Starts roscore and waits until it answers; a port taken meanwhile (parallel test runs) means a new one."""
         os.makedirs(self.ros_home, exist_ok=True)
