@@ -20,6 +20,13 @@ def nodes(ros_node, gui, logs_dir, workspace):
             node.stop()
 
 
+def up(nodes, *names):
+    """Starts the named nodes that are not running (in that order): each test runs alone as in the module's order."""
+    for name in names:
+        if not nodes[name].alive():
+            nodes[name].start()
+
+
 def test_the_window_opens_before_the_world_model_and_says_what_it_waits_for(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.main_widget import SkirosWidget
 
@@ -49,7 +56,7 @@ def test_run_pressed_before_any_manager_is_known_says_so(fresh_view, nodes, gui,
 def test_nothing_selected_with_a_manager_running_says_what_to_select(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.skills_view import SkillsView
 
-    nodes["robot"].start()
+    up(nodes, "wm", "robot")
     view = fresh_view(SkillsView)
     gui.wait_until(qtbot, lambda: view.skill_tree.item("/test_robot", "gui_step") is not None, 20)
     view.run()
@@ -74,6 +81,7 @@ def test_opening_while_a_task_runs_shows_the_task(fresh_view, nodes, gui, qtbot)
     # the original crashed (tasks[0] on a task it had not started)
     from skiros2_gui.widgets.skills_view import SkillsView
 
+    up(nodes, "wm", "robot")
     robot, tid = start_running_task()
     try:
         view = fresh_view(SkillsView)
@@ -90,6 +98,7 @@ def test_opening_while_a_task_runs_shows_the_task(fresh_view, nodes, gui, qtbot)
 def test_a_manager_vanishing_mid_task_marks_the_task_lost(fresh_view, nodes, gui, qtbot):
     from skiros2_gui.widgets.skills_view import SkillsView
 
+    up(nodes, "wm", "robot")
     view = fresh_view(SkillsView)
     gui.wait_until(qtbot, lambda: view.skill_tree.item("/test_robot", "gui_step") is not None, 20)
     view.skill_tree.select("/test_robot", "gui_step")
@@ -112,6 +121,7 @@ def test_a_restarted_manager_is_used_again(fresh_view, nodes, gui, qtbot):
     # the original kept the old manager's task list and crashed (#93)
     from skiros2_gui.widgets.skills_view import SkillsView
 
+    up(nodes, "wm")
     view = fresh_view(SkillsView)
     if nodes["robot"].alive():
         nodes["robot"].kill()
@@ -132,6 +142,7 @@ def test_a_restarted_world_model_is_read_again(fresh_view, nodes, gui, qtbot):
     from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 
     view = fresh_view(WorldModelView)
+    up(nodes, "wm")
     wmi = WorldModelInterface("failure_tests")
     e = Element("skiros:Product", "before_restart")
     e.addRelation("skiros:Scene-0", "skiros:contain", "-1")
@@ -156,6 +167,7 @@ def test_a_stopped_world_model_does_not_freeze_the_gui(fresh_view, nodes, gui, q
     from skiros2_gui.widgets.world_model_view import WorldModelView
     from skiros2_world_model.ros.world_model_interface import WorldModelInterface
 
+    up(nodes, "wm")
     wmi = WorldModelInterface("failure_tests")
     e = Element("skiros:Product", "frozen_server")
     e.setProperty("skiros:Weight", 1.0)
