@@ -153,3 +153,22 @@ def test_plan_to_task_imports_no_message_package():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
+
+
+def test_the_peak_memory_of_a_planner_process_group_is_read_from_proc():
+    # how a planner stuck at its memory cap is told from a slow one at the timeout
+    import subprocess
+    import sys
+
+    from skiros2_task.core.planner import _group_peak_memory
+
+    child = subprocess.Popen([sys.executable, "-c", "import sys, time; b = bytearray(200 * 1024 ** 2); "
+                              "print('ready', flush=True); time.sleep(30)"], stdout=subprocess.PIPE, text=True,
+                             start_new_session=True)
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        assert _group_peak_memory(child.pid) >= 200 * 1024 ** 2
+    finally:
+        child.kill()
+        child.wait()
+    assert _group_peak_memory(child.pid) == 0  # nothing left in that group

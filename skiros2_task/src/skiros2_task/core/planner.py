@@ -47,6 +47,27 @@ _LIMIT_AND_EXEC = ("import os, resource, sys\n"
 _WORKER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_pyperplan_worker.py")
 
 
+def _group_peak_memory(pgid):
+    """The largest peak address-space size (``VmPeak``, bytes) of the processes in process group ``pgid``: a
+    planner that reached its ``RLIMIT_AS`` cap may go on failing allocations, not exit (Fast Downward's translator
+    does, about one run in ten), so at its timeout this tells a memory failure from a slow search."""
+    peak = 0
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            if os.getpgid(int(entry)) != pgid:
+                continue
+            with open(f"/proc/{entry}/status") as f:
+                for line in f:
+                    if line.startswith("VmPeak:"):
+                        peak = max(peak, int(line.split()[1]) * 1024)
+                        break
+        except (OSError, ValueError):
+            continue  # gone meanwhile, or not ours to read
+    return peak
+
+
 class PlanningError(Exception):
     """Planning failed.
 
@@ -223,8 +244,11 @@ class ChildProcessPlanner:
             except subprocess.TimeoutExpired:
                 if time.monotonic() < deadline:
                     continue
+                at_cap = self.memory_limit > 0 and _group_peak_memory(child.pid) >= 0.97 * self.memory_limit
                 self._kill(child)
                 stats.process = time.perf_counter() - start
+                if at_cap:  # it reached the cap and went on failing allocations until the timeout
+                    raise self._memory_error(directory) from None
                 raise PlanningError("timeout", f"Planning timed out after {self.timeout:g} s ({self.name}, "
                                                f"{self.search}); the problem may be too large",
                                     directory) from None
